@@ -1,0 +1,47 @@
+# mdemfx: `make demo` and `make test` do all set-up on a fresh Debian 12 machine.
+# Set-up is idempotent: a second run only checks a stamp file.
+SHELL := /bin/bash
+PY := .venv/bin/python
+STAMP := .venv/.setup-stamp
+# Debian packages: dolfinx 0.5 (brings petsc4py, mpi4py, basix, ufl, ffcx), numba and scipy built
+# against Debian's numpy 1.24, ParaView for opening our XDMF output, xvfb for its batch client.
+APT_PKGS := python3-dolfinx python3-numba python3-scipy python3-h5py python3-venv python3-pip \
+            paraview python3-paraview xvfb
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+export OMPI_ALLOW_RUN_AS_ROOT := 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
+export OPENBLAS_NUM_THREADS := 1
+export OMP_NUM_THREADS := 1
+
+.PHONY: setup test demo bench clean-results quick-demo
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml constraints.txt Makefile
+	@missing=$$(for p in $(APT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:" $$missing; \
+	  $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+	@test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages .venv
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[test]'
+	@$(PY) -c "import numpy, dolfinx, numba; v = numpy.__version__; \
+	  assert v.startswith('1.24'), f'numpy {v}: dolfinx 0.5 needs Debian numpy 1.24'; \
+	  print('set-up ok: numpy', v, 'dolfinx', dolfinx.__version__, 'numba', numba.__version__)"
+	@touch $@
+
+test: setup
+	$(PY) -m pytest -q tests
+
+demo: setup
+	$(PY) -m mdemfx run fem_equivalence --out results/fem_equivalence
+
+quick-demo: setup
+	$(PY) -m mdemfx run fem_equivalence --quick --out results/fem_equivalence_quick
+
+bench: setup
+	$(PY) benchmarks/bench_engine.py
+
+clean-results:
+	rm -rf results .cache

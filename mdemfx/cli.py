@@ -1,0 +1,63 @@
+"""``mdemfx list | run <workflow> [--quick] [--out DIR]``: a thin dispatcher to workflows/*.py.
+
+A workflow is a literate script in ``workflows/`` with a module docstring (its first line is the
+listing) and ``main(argv) -> int``. The folder is the repository's ``workflows/`` next to the
+package, or ``$MDEMFX_WORKFLOWS``.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import importlib.util
+import os
+import sys
+from pathlib import Path
+
+
+def workflows_dir() -> Path:
+    env = os.environ.get("MDEMFX_WORKFLOWS")
+    return Path(env) if env else Path(__file__).resolve().parent.parent / "workflows"
+
+
+def available() -> dict[str, str]:
+    """Workflow name -> first line of its docstring."""
+    out = {}
+    d = workflows_dir()
+    for p in sorted(d.glob("*.py")) if d.is_dir() else []:
+        if p.name.startswith("_"):
+            continue
+        doc = ast.get_docstring(ast.parse(p.read_text())) or ""
+        out[p.stem] = doc.strip().splitlines()[0] if doc.strip() else ""
+    return out
+
+
+def load(name: str):
+    """Import workflow ``name`` as a module."""
+    path = workflows_dir() / f"{name}.py"
+    if not path.is_file():
+        raise SystemExit(f"mdemfx: no workflow named {name!r}; available: {sorted(available())}")
+    spec = importlib.util.spec_from_file_location(f"mdemfx_workflow_{name}", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="mdemfx", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    sub.add_parser("list", help="list the workflows")
+    r = sub.add_parser("run", help="run a workflow")
+    r.add_argument("workflow")
+    r.add_argument("args", nargs=argparse.REMAINDER,
+                   help="passed to the workflow, e.g. --quick --out DIR")
+    a = p.parse_args(argv)
+    if a.cmd == "list":
+        for name, line in available().items():
+            print(f"{name:24s} {line}")
+        return 0
+    return int(load(a.workflow).main(a.args) or 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,511 @@
+"""The explicit MDEM engine: state, stages and histories.
+
+:class:`Simulation` turns a :class:`~mdemfx.model.Model` into flat arrays (particles, clusters,
+the CSR particle→cluster map), runs stages — a static :meth:`Simulation.relax` and a dynamic
+:meth:`Simulation.run` — and records histories. The hot loops are the kernels of
+:mod:`mdemfx.kernels`; this module only wires them. It imports neither gmsh nor dolfinx nor any
+plotting library.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time as _time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numba
+import numpy as np
+
+from . import clusters
+from .kernels.forces import cluster_pass, gather, strain_energy
+from .kernels.integrate import run_steps
+from .errors import EngineError, InputError
+from .model import Model
+
+__all__ = ["Simulation", "Damping", "StageResult", "EngineError"]
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Damping of a stage.
+
+    Attributes:
+        local: Cundall's local non-viscous coefficient α in [0, 1) (0.7 is the usual
+            quasi-static choice), ``F_d = −α |F| sign(v)``.
+        viscous: mass-proportional viscous coefficient c [1/s], ``F_d = −c m v``.
+        adaptive: static stages only: viscous damping set every check to the critical value
+            ``c = 2 ω`` with ω² the Rayleigh quotient ``uᵀKu / uᵀMu`` of the current
+            displacement increment (adaptive dynamic relaxation, Underwood 1983).
+    """
+    local: float = 0.0
+    viscous: float = 0.0
+    adaptive: bool = False
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.local < 1.0):
+            raise InputError(f"local damping must lie in [0, 1), got {self.local}")
+        if not (self.viscous >= 0.0 and math.isfinite(self.viscous)):
+            raise InputError(f"viscous damping must be >= 0 1/s, got {self.viscous}")
+
+
+@dataclass
+class StageResult:
+    """What a stage did.
+
+    Attributes:
+        name: stage name.
+        steps: steps taken.
+        time: simulated time at the end [s] (static stages: pseudo-time).
+        converged: static stages: whether the tolerance was reached.
+        ratio: the last unbalanced-force ratio.
+        wall_s: wall-clock seconds.
+        history: column name -> 1-D array.
+    """
+    name: str
+    steps: int
+    time: float
+    converged: bool
+    ratio: float
+    wall_s: float
+    history: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class Simulation:
+    """An MDEM model ready to step.
+
+    Args:
+        model: mesh, materials, conditions.
+        small_strain: take contact directions from the reference geometry (linear, for the
+            exact comparison with P1 FEM) instead of the current one (co-rotational, default).
+        safety: time-step safety factor on the critical step of the Irons bound (< 1).
+
+    Attributes (state, flat arrays):
+        X0 (n, 2), pos (n, 2), vel (n, 2), mass (n,) [kg]: particles.
+        tri (nc, 3), K6 (nc, 6) [N/m], f (nc, 3) [N]: clusters and their contact forces.
+        dt: stable time step [s]; time [s]; step.
+    """
+
+    def __init__(self, model: Model, *, small_strain: bool = False, safety: float = 0.9) -> None:
+        if not (0.0 < safety < 1.0):
+            raise InputError(f"time-step safety factor must lie in (0, 1), got {safety}")
+        self.model = model
+        self.small_strain = bool(small_strain)
+        self.safety = float(safety)
+        mesh = model.mesh
+        t = model.thickness
+        self.geom = clusters.geometry(mesh.points, mesh.triangles)
+        self.K = clusters.kbar(self.geom, model.cell_C(), t)
+        self.K6 = np.ascontiguousarray(np.stack(
+            [self.K[:, 0, 0], self.K[:, 1, 1], self.K[:, 2, 2],
+             self.K[:, 0, 1], self.K[:, 1, 2], self.K[:, 0, 2]], axis=1))
+        self.tri = np.ascontiguousarray(mesh.triangles, dtype=np.int32)
+        n, nc = mesh.n_points, mesh.n_cells
+        self.X0 = np.ascontiguousarray(mesh.points, dtype=np.float64)
+        self.pos = self.X0.copy()
+        self.vel = np.zeros((n, 2))
+        # Lumped masses m_i = Σ ρ A t / 3 (MDEM.md §3).
+        m_e = model.cell_density() * self.geom.area * t / 3.0
+        self.mass = np.bincount(self.tri.ravel(), np.repeat(m_e, 3), minlength=n)
+        # Irons' bound: λmax(M⁻¹K) ≤ max_e λmax(K_e)/m_e, so dt = safety · 2/√(that).
+        self.lam_e = clusters.max_eigenvalue(self.geom, self.K)
+        self.dt_crit = 2.0 / math.sqrt(float(np.max(self.lam_e / m_e)))
+        self.dt = self.safety * self.dt_crit
+        # CSR particle -> rows 3c+j of the cluster force array, in cluster order.
+        flat = self.tri.ravel()
+        order = np.argsort(flat, kind="stable")
+        self.csr_idx = order.astype(np.int32)
+        self.csr_ptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(flat, minlength=n), out=self.csr_ptr[1:])
+        # Loads and kinematic conditions on the few particles that have them.
+        self.fext_full = model.nodal_forces(self.geom)
+        cons = model.constraints()
+        self.constraints = cons
+        loaded = np.flatnonzero(np.any(self.fext_full != 0.0, axis=1))
+        special = np.union1d(loaded, cons.nodes).astype(np.int32)
+        self.aux = np.full(n, -1, dtype=np.int32)
+        self.aux[special] = np.arange(special.size, dtype=np.int32)
+        self.aux_nodes = special
+        k = special.size
+        self.aux_fext = np.ascontiguousarray(self.fext_full[special])
+        self.bc_mode = np.zeros((k, 2), np.int8)
+        self.bc_value = np.zeros((k, 2))
+        self.bc_ramp = np.zeros((k, 2))
+        pos_in_aux = self.aux[cons.nodes]
+        self.bc_mode[pos_in_aux] = cons.mode
+        self.bc_value[pos_in_aux] = cons.value
+        self.bc_ramp[pos_in_aux] = cons.ramp
+        self.fres = np.zeros((k, 2))
+        # Contact forces carry the initial stress: f = t A M⁻ᵀ σ₀ (MDEM.md §3).
+        self.f = clusters.forces_from_stress(self.geom, model.initial_stress(), t)
+        self.fc = np.zeros((3 * nc, 2))
+        self.bad = np.full(nc, -1, dtype=np.int64)
+        self._flag = np.zeros(1, dtype=np.int64)
+        self.work = np.zeros((n, 2))
+        self.time = 0.0
+        self.step = 0
+        self.lam = 0.0
+        self._refresh_forces()
+        self.history: list[StageResult] = []
+
+    # -- state --------------------------------------------------------------------------------
+    @property
+    def n_particles(self) -> int:
+        return int(self.X0.shape[0])
+
+    @property
+    def n_clusters(self) -> int:
+        return int(self.tri.shape[0])
+
+    def _dirpos(self) -> np.ndarray:
+        return self.X0 if self.small_strain else self.pos
+
+    def _refresh_forces(self) -> None:
+        """Recompute the cluster forces on particles from ``f`` at the current positions."""
+        cluster_pass(self._dirpos(), self.vel, self.tri, self.K6, self.f, 0.0, self.fc,
+                     self.bad, self.step, self._flag, not self.small_strain)
+
+    def set_state(self, displacement: np.ndarray, stress: np.ndarray | None = None,
+                  velocity: np.ndarray | None = None) -> None:
+        """Start from a given field (handover from the continuum, MDEM.md §4).
+
+        Args:
+            displacement: (n, 2) particle displacements [m].
+            stress: (nc, 3) effective cluster stress [Pa]; the contact forces become
+                ``f_n = t A M⁻ᵀ σ``. None keeps the current forces.
+            velocity: (n, 2) [m/s], default zero.
+        """
+        u = np.asarray(displacement, float)
+        if u.shape != self.X0.shape or not np.all(np.isfinite(u)):
+            raise InputError(f"displacement must be a finite array of shape {self.X0.shape}, got "
+                             f"{u.shape}")
+        self.pos[:] = self.X0 + u
+        self.vel[:] = 0.0 if velocity is None else velocity
+        if stress is not None:
+            s = np.asarray(stress, float)
+            if s.shape != (self.n_clusters, 3) or not np.all(np.isfinite(s)):
+                raise InputError(f"stress must be a finite array of shape ({self.n_clusters}, 3), "
+                                 f"got {s.shape}")
+            self.f[:] = clusters.forces_from_stress(self.geom, s, self.model.thickness)
+        self._refresh_forces()
+
+    def displacement(self) -> np.ndarray:
+        """(n, 2) particle displacements [m]."""
+        return self.pos - self.X0
+
+    def cluster_stress(self) -> np.ndarray:
+        """(nc, 3) effective cluster stress ``σ' = Mᵀ f_n / (A t)`` (Eq. 2) [Pa]."""
+        return clusters.stress_from_forces(self.geom, self.f, self.model.thickness)
+
+    def cluster_total_stress(self) -> np.ndarray:
+        """(nc, 3) total stress ``σ' − α Δp I`` [Pa]."""
+        s = self.cluster_stress()
+        dp = self.model.cell_biot() * self.model.pore_pressure()
+        s[:, :2] -= dp[:, None]
+        return s
+
+    def cluster_strain(self) -> np.ndarray:
+        """(nc, 3) cluster strain from the particle displacements (Eq. 4), engineering shear."""
+        return clusters.strain_from_displacement(self.geom, self.tri, self.displacement())
+
+    def internal_forces(self) -> np.ndarray:
+        """(n, 2) internal particle forces [N] (restoring: −K u for small strain)."""
+        out = np.empty_like(self.pos)
+        gather(self.fc, self.csr_ptr, self.csr_idx, out)
+        return out
+
+    def external_forces(self, lam: float | None = None) -> np.ndarray:
+        """(n, 2) external forces at load factor λ (default: the current one) [N]."""
+        return (self.lam if lam is None else lam) * self.fext_full
+
+    def _constrained_mask(self) -> np.ndarray:
+        mask = np.zeros((self.n_particles, 2), bool)
+        mask[self.aux_nodes] = self.bc_mode != 0
+        return mask
+
+    def reactions(self, lam: float | None = None) -> np.ndarray:
+        """(n, 2) reaction forces on constrained components [N], zero elsewhere (static part
+        ``−(F_int + λ F_ext)``)."""
+        R = -(self.internal_forces() + self.external_forces(lam))
+        R[~self._constrained_mask()] = 0.0
+        return R
+
+    def reaction(self, group: str, lam: float | None = None) -> np.ndarray:
+        """Resultant reaction (Rx, Ry) [N] on the nodes of a group."""
+        nodes = self.model.mesh.nodes_of(group)
+        return self.reactions(lam)[nodes].sum(axis=0)
+
+    def unbalanced_ratio(self, lam: float | None = None) -> float:
+        """Largest unbalanced particle force over the mean applied/reaction force (MDEM.md §3).
+
+        The applied force on a particle is its external force on free components and its
+        reaction on constrained ones; the mean is over particles where it is non-zero.
+        """
+        F = self.internal_forces() + self.external_forces(lam)
+        mask = self._constrained_mask()
+        unb = np.where(mask, 0.0, F)
+        applied = np.where(mask, -F, self.external_forces(lam))
+        amag = np.hypot(applied[:, 0], applied[:, 1])
+        top = amag.max()
+        if top > 0:
+            ref = amag[amag > 1e-12 * top].mean()
+        else:
+            fcm = np.hypot(self.fc[:, 0], self.fc[:, 1])
+            ref = fcm.mean()
+        umax = float(np.hypot(unb[:, 0], unb[:, 1]).max())
+        return umax / ref if ref > 0 else umax
+
+    def kinetic_energy(self, mass: np.ndarray | None = None) -> float:
+        """½ Σ m v² [J] with the half-step velocities."""
+        m = self.mass if mass is None else mass
+        return 0.5 * float(np.sum(m[:, None] * self.vel * self.vel))
+
+    def strain_energy(self) -> float:
+        """Σ ½ f_nᵀ K̄⁻¹ f_n over all clusters [J] (includes the energy of an initial stress)."""
+        out = np.empty(self.n_clusters)
+        strain_energy(self.K6, self.f, out)
+        return float(out.sum())
+
+    # -- stepping -----------------------------------------------------------------------------
+    def _advance(self, nsteps: int, dt: float, inv_mass: np.ndarray, damping: Damping, c_visc: float,
+                 static: bool, load_ramp: float, track: bool) -> None:
+        done = run_steps(nsteps, self.step, self.time, dt, self.pos, self.vel, self.X0,
+                         self.small_strain, inv_mass, self.tri, self.K6, self.f, self.fc,
+                         self.csr_ptr, self.csr_idx, self.aux, self.aux_fext, self.bc_mode,
+                         self.bc_value, self.bc_ramp, self.fres, float(load_ramp), bool(static),
+                         float(damping.local), float(c_visc), bool(track), self.work, self.bad,
+                         self._flag)
+        self.step += done
+        self.time += done * dt
+        if done < nsteps or self._flag[0]:
+            self._raise_bad()
+        # A finite blow-up: a particle moving more than a fifth of its shortest contact a step.
+        vmax = float(np.abs(self.vel).max()) * dt
+        if not math.isfinite(vmax) or vmax > 0.2 * float(self.geom.length.min()):
+            i = int(np.argmax(np.abs(self.vel).max(axis=1)))
+            c = int(np.flatnonzero((self.tri == i).any(axis=1))[0])
+            raise EngineError(
+                f"blow-up at step {self.step} (t = {self.time:.6e} s): particle {i} in cluster "
+                f"{c} moved {vmax:.3e} m in one step (shortest contact "
+                f"{self.geom.length.min():.3e} m); dt = {dt:.3e} s. Check the loads, the "
+                "damping and the time-step safety factor")
+
+    def stage_dt(self, damping: Damping) -> float:
+        """Time step of a dynamic stage [s]: ``dt``, divided by √(1+α) under local damping α
+        (which can raise the force of the highest mode to (1+α)|F|)."""
+        return self.dt / math.sqrt(1.0 + damping.local)
+
+    def _raise_bad(self) -> None:
+        hit = np.flatnonzero(self.bad >= 0)
+        c = int(hit[np.argmin(self.bad[hit])])
+        raise EngineError(
+            f"non-finite contact force at step {int(self.bad[c])} in cluster {c} (particles "
+            f"{self.tri[c].tolist()} at {np.round(self.X0[self.tri[c]], 6).tolist()}); "
+            f"{hit.size} cluster(s) affected. Check the loads, the damping and the time step "
+            f"(dt = {self.dt:.3e} s, critical {self.dt_crit:.3e} s)")
+
+    def _scaled_inv_mass(self, alpha: float = 0.0) -> np.ndarray:
+        """Inverse masses for a static stage with dt = 1: element masses λmax(K_e)(1+α)/(4 s²)
+        make every cluster critical at the safety factor s (Irons bound); local damping α
+        can raise the force of the highest mode to (1+α)|F|, hence the factor."""
+        m_e = self.lam_e * (1.0 + alpha) / (4.0 * self.safety ** 2)
+        m = np.bincount(self.tri.ravel(), np.repeat(m_e, 3), minlength=self.n_particles)
+        return 1.0 / m
+
+    def _record(self, rows: dict, lam: float, mass: np.ndarray, gauges: dict[str, np.ndarray],
+                extra: dict | None = None, dt: float = 0.0) -> None:
+        """Append a history row. With ``dt`` the half-step quantities are brought to the time
+        of the positions (``v + a dt/2`` for the kinetic energy, the work of the last half
+        step), so that the energy balance closes to O(dt²)."""
+        Fint = self.internal_forces()
+        mask = self._constrained_mask()
+        Fext = self.external_forces(lam)
+        R = np.where(mask, -(Fint + Fext), 0.0)
+        v = self.vel
+        ext_work = float(self.work[:, 0].sum())
+        if dt > 0:
+            v = np.where(mask, v, v + 0.5 * dt * (Fint + Fext) / mass[:, None])
+            ext_work += 0.5 * dt * float(np.sum((Fext + R) * self.vel))
+        rows.setdefault("step", []).append(self.step)
+        rows.setdefault("time", []).append(self.time)
+        rows.setdefault("load_factor", []).append(lam)
+        rows.setdefault("kinetic_energy", []).append(0.5 * float(np.sum(mass[:, None] * v * v)))
+        rows.setdefault("strain_energy", []).append(self.strain_energy())
+        rows.setdefault("external_work", []).append(ext_work)
+        rows.setdefault("damping_work", []).append(float(self.work[:, 1].sum()))
+        rows.setdefault("unbalanced_ratio", []).append(self.unbalanced_ratio(lam))
+        for name in self._reaction_groups():
+            r = R[self.model.mesh.nodes_of(name)].sum(axis=0)
+            rows.setdefault(f"reaction_{name}_x", []).append(float(r[0]))
+            rows.setdefault(f"reaction_{name}_y", []).append(float(r[1]))
+        u = self.displacement()
+        for name, nodes in gauges.items():
+            um = u[nodes].mean(axis=0)
+            rows.setdefault(f"u_{name}_x", []).append(float(um[0]))
+            rows.setdefault(f"u_{name}_y", []).append(float(um[1]))
+        for k, v in (extra or {}).items():
+            rows.setdefault(k, []).append(v)
+
+    def _reaction_groups(self) -> list[str]:
+        from .model import Displacement, Velocity
+
+        return list(dict.fromkeys(c.group for c in self.model.of_type(Displacement, Velocity)))
+
+    def _gauges(self, gauges: dict[str, str] | None) -> dict[str, np.ndarray]:
+        mesh = self.model.mesh
+        names = {g.name: g.name for g in mesh.groups.values() if g.dim == 0}
+        names.update(gauges or {})
+        return {label: mesh.nodes_of(group) for label, group in names.items()}
+
+    def relax(self, tol: float = 1e-6, *, max_steps: int = 1_000_000,
+              damping: Damping | None = None, mass_scaling: bool = True, check_every: int = 50,
+              record_every: int | None = None, gauges: dict[str, str] | None = None,
+              progress: bool | Callable[[dict], None] = False, name: str = "relax"
+              ) -> StageResult:
+        """Static stage: full loads, damped stepping until the unbalanced-force ratio < ``tol``.
+
+        Args:
+            tol: tolerance on :meth:`unbalanced_ratio`.
+            max_steps: give up after this many steps (``converged`` False).
+            damping: default adaptive critical viscous damping; ``Damping(local=0.7)`` gives
+                Cundall's local damping.
+            mass_scaling: density scaling to dt = 1 (static stages only: the path to
+                equilibrium is not physical, the end state is; the kinetic energy is recorded).
+            check_every: steps between convergence checks.
+            record_every: steps between history rows (default: every check).
+            gauges: label -> group name of extra displacement gauges (point groups are
+                always recorded).
+            progress: True prints a line every few seconds; a callable gets a dict.
+
+        Returns:
+            StageResult with the history.
+        """
+        if not (tol > 0):
+            raise InputError(f"tolerance must be > 0, got {tol}")
+        damping = damping or Damping(adaptive=True)
+        if mass_scaling:
+            inv_mass, dt = self._scaled_inv_mass(damping.local), 1.0
+        else:
+            inv_mass, dt = 1.0 / self.mass, self.stage_dt(damping)
+        mass = 1.0 / inv_mass
+        self.vel[:] = 0.0
+        self.lam = 1.0
+        gauge_nodes = self._gauges(gauges)
+        record_every = record_every or check_every
+        rows: dict[str, list] = {}
+        x_start = self.pos.copy()
+        F_start = self.internal_forces()
+        c_visc = damping.viscous
+        t_phys = self.time
+        t_wall = _time.perf_counter()
+        t_print = t_wall
+        steps = 0
+        ratio = self.unbalanced_ratio(1.0)
+        converged = False  # at least one chunk: prescribed displacements enter by stepping
+        since_record = 0
+        while not converged and steps < max_steps:
+            n = min(check_every, max_steps - steps)
+            self._advance(n, dt, inv_mass, damping, c_visc, True, 0.0, False)
+            steps += n
+            since_record += n
+            if damping.adaptive:
+                du = self.pos - x_start
+                uKu = -float(np.sum(du * (self.internal_forces() - F_start)))
+                uMu = float(np.sum(mass[:, None] * du * du))
+                if uKu > 0 and uMu > 0:
+                    c_visc = 2.0 * math.sqrt(uKu / uMu)
+            ratio = self.unbalanced_ratio(1.0)
+            converged = ratio < tol
+            if since_record >= record_every or converged:
+                self._record(rows, 1.0, mass, gauge_nodes, {"damping_c": c_visc})
+                since_record = 0
+            now = _time.perf_counter()
+            if progress and (now - t_print > 5.0 or converged):
+                info = {"stage": name, "step": steps, "ratio": ratio, "tol": tol,
+                        "wall_s": now - t_wall}
+                if callable(progress):
+                    progress(info)
+                else:
+                    print(f"[{name}] step {steps}: unbalanced ratio {ratio:.3e} (tol {tol:.1e}), "
+                          f"{now - t_wall:.1f} s", file=sys.stderr, flush=True)
+                t_print = now
+        self.vel[:] = 0.0
+        self.time = t_phys  # a static stage takes no physical time
+        res = StageResult(name, steps, self.time, converged, ratio, _time.perf_counter() - t_wall,
+                          {k: np.asarray(v) for k, v in rows.items()})
+        self.history.append(res)
+        return res
+
+    def run(self, *, duration: float | None = None, steps: int | None = None,
+            damping: Damping | None = None, load_ramp: float = 0.0, record_every: int = 100,
+            gauges: dict[str, str] | None = None, on_record: Callable[["Simulation"], None] | None = None,
+            progress: bool = False, name: str = "run", track_energy: bool = True) -> StageResult:
+        """Dynamic stage with physical masses and the stable time step.
+
+        Args:
+            duration: simulated time [s] (or give ``steps``).
+            damping: default none.
+            load_ramp: ramp time [s] of the external forces; like the ramps of kinematic
+                conditions it is measured from t = 0 (static stages take no time).
+            record_every: steps between history rows (and ``on_record`` calls, e.g. to write
+                an XDMF frame).
+            track_energy: accumulate external work and damping dissipation every step.
+        """
+        if (duration is None) == (steps is None):
+            raise InputError("give exactly one of duration [s] or steps")
+        damping = damping or Damping()
+        dt = self.stage_dt(damping)
+        if steps is None:
+            if not (duration > 0):
+                raise InputError(f"duration must be > 0 s, got {duration}")
+            steps = int(math.ceil(duration / dt - 1e-9))
+        if steps < 0:
+            raise InputError(f"steps must be >= 0, got {steps}")
+        if record_every < 1:
+            raise InputError(f"record_every must be >= 1, got {record_every}")
+        if damping.adaptive:
+            raise InputError("adaptive damping is for static stages (relax) only")
+        inv_mass = 1.0 / self.mass
+        gauge_nodes = self._gauges(gauges)
+        rows: dict[str, list] = {}
+        t_wall = _time.perf_counter()
+        t_print = t_wall
+        self.lam = _ramp(self.time, load_ramp)
+        self._record(rows, self.lam, self.mass, gauge_nodes)
+        done = 0
+        while done < steps:
+            n = min(record_every, steps - done)
+            self._advance(n, dt, inv_mass, damping, damping.viscous, False, load_ramp,
+                          track_energy)
+            done += n
+            self.lam = _ramp(self.time, load_ramp)
+            self._record(rows, self.lam, self.mass, gauge_nodes, dt=dt)
+            if on_record is not None:
+                on_record(self)
+            now = _time.perf_counter()
+            if progress and now - t_print > 5.0:
+                left = (now - t_wall) / done * (steps - done)
+                print(f"[{name}] step {done}/{steps}, t = {self.time:.4e} s, "
+                      f"{left:.0f} s left", file=sys.stderr, flush=True)
+                t_print = now
+        res = StageResult(name, steps, self.time, True, self.unbalanced_ratio(),
+                          _time.perf_counter() - t_wall, {k: np.asarray(v) for k, v in rows.items()})
+        self.history.append(res)
+        return res
+
+    def stiffness(self):
+        """Global MDEM stiffness ``Σ Gᵀ K̄ G`` (scipy CSR, 2n × 2n) in the reference geometry."""
+        return clusters.assemble_stiffness(self.geom, self.K, self.tri, self.n_particles)
+
+
+def _ramp(t: float, t_ramp: float) -> float:
+    if t_ramp <= 0:
+        return 1.0
+    return min(max(t / t_ramp, 0.0), 1.0)
+
+
+def set_threads(n: int | None) -> int:
+    """Set numba's thread count (None: all cores); returns the count in use."""
+    if n is not None:
+        numba.set_num_threads(int(n))
+    return numba.get_num_threads()

@@ -1,0 +1,146 @@
+"""Contact force update (per cluster) and the race-free particle gather.
+
+Layouts (all C-contiguous):
+
+* ``tri`` (nc, 3) int32 particle indices of each cluster;
+* ``K6`` (nc, 6) float64 K̄ entries ``(k00, k11, k22, k01, k12, k02)``;
+* ``f`` (nc, 3) float64 contact normal forces [N], tension positive;
+* ``fc`` (nc*3, 2) float64: row ``3c + j`` is the force of cluster ``c`` on its local vertex ``j``;
+* CSR particle→(cluster, vertex) map: ``ptr`` (n+1,), ``idx`` rows of ``fc``.
+
+Each cluster writes only its own rows of ``f`` and ``fc``; each particle then sums its own rows
+of ``fc`` in a fixed order, so the result is the same for any number of threads.
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .laws import elastic_cluster_increment
+
+
+@nb.njit(inline="always", cache=True)
+def _direction(pos: np.ndarray, a: int, b: int) -> tuple[float, float]:
+    dx = pos[b, 0] - pos[a, 0]
+    dy = pos[b, 1] - pos[a, 1]
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
+    return dx * inv, dy * inv
+
+
+@nb.njit(inline="always", cache=True)
+def _midpoint_direction(pos: np.ndarray, vel: np.ndarray, a: int, b: int, h: float
+                        ) -> tuple[float, float]:
+    """Direction of the branch a→b at mid-step, ``x − h v`` (h = dt/2)."""
+    dx = pos[b, 0] - pos[a, 0] - h * (vel[b, 0] - vel[a, 0])
+    dy = pos[b, 1] - pos[a, 1] - h * (vel[b, 1] - vel[a, 1])
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
+    return dx * inv, dy * inv
+
+
+@nb.njit(parallel=True, cache=True)
+def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.ndarray,
+                 f: np.ndarray, dt: float, fc: np.ndarray, bad: np.ndarray, step: int,
+                 flag: np.ndarray, corotational: bool) -> None:
+    """Update contact forces and the cluster forces on their particles (Eqs. 1 and 3).
+
+    ``du_n,e = (v_b − v_a)·n_e dt`` (the paper's incremental update). Co-rotational: ``n_e``
+    is the branch direction at mid-step, ``x − v dt/2``, which makes a rigid rotation
+    stretch-free exactly (the chord of the rotation is normal to the mid-step branch), and the
+    forces act along the current branch ``x``. Small strain: both are the reference direction
+    from ``dirpos = X0``. ``f ← f + K̄ du_n``; the cluster pushes ``+f_e n_e`` on ``a`` and
+    ``−f_e n_e`` on ``b`` (a tensile contact pulls its particles together).
+
+    Args:
+        dirpos: (n, 2) current positions (co-rotational) or reference positions [m].
+        vel: (n, 2) particle velocities of the step just taken [m/s].
+        tri, K6, f, fc: see the module docstring; ``f`` and ``fc`` are updated in place.
+        dt: time step [s] (0 recomputes ``fc`` from ``f`` without changing ``f``).
+        bad: (nc,) int64, set to ``step`` the first time a cluster's forces are not finite.
+        step: the step number written into ``bad``.
+        flag: (1,) int64 set to 1 when any cluster went non-finite (all writers write 1).
+        corotational: use the mid-step and current directions (else ``dirpos`` only).
+    """
+    nc = tri.shape[0]
+    h = 0.5 * dt
+    for c in nb.prange(nc):
+        i0 = tri[c, 0]
+        i1 = tri[c, 1]
+        i2 = tri[c, 2]
+        n0x, n0y = _direction(dirpos, i0, i1)
+        n1x, n1y = _direction(dirpos, i1, i2)
+        n2x, n2y = _direction(dirpos, i2, i0)
+        if corotational and dt != 0.0:
+            m0x, m0y = _midpoint_direction(dirpos, vel, i0, i1, h)
+            m1x, m1y = _midpoint_direction(dirpos, vel, i1, i2, h)
+            m2x, m2y = _midpoint_direction(dirpos, vel, i2, i0, h)
+        else:
+            m0x, m0y, m1x, m1y, m2x, m2y = n0x, n0y, n1x, n1y, n2x, n2y
+        du0 = ((vel[i1, 0] - vel[i0, 0]) * m0x + (vel[i1, 1] - vel[i0, 1]) * m0y) * dt
+        du1 = ((vel[i2, 0] - vel[i1, 0]) * m1x + (vel[i2, 1] - vel[i1, 1]) * m1y) * dt
+        du2 = ((vel[i0, 0] - vel[i2, 0]) * m2x + (vel[i0, 1] - vel[i2, 1]) * m2y) * dt
+        d0, d1, d2 = elastic_cluster_increment(K6[c, 0], K6[c, 1], K6[c, 2], K6[c, 3], K6[c, 4],
+                                               K6[c, 5], du0, du1, du2)
+        f0 = f[c, 0] + d0
+        f1 = f[c, 1] + d1
+        f2 = f[c, 2] + d2
+        f[c, 0] = f0
+        f[c, 1] = f1
+        f[c, 2] = f2
+        if not (abs(f0) + abs(f1) + abs(f2) < 1e300):
+            if bad[c] < 0:
+                bad[c] = step
+            flag[0] = 1
+        r = 3 * c
+        fc[r, 0] = f0 * n0x - f2 * n2x
+        fc[r, 1] = f0 * n0y - f2 * n2y
+        fc[r + 1, 0] = f1 * n1x - f0 * n0x
+        fc[r + 1, 1] = f1 * n1y - f0 * n0y
+        fc[r + 2, 0] = f2 * n2x - f1 * n1x
+        fc[r + 2, 1] = f2 * n2y - f1 * n1y
+
+
+@nb.njit(inline="always", cache=True)
+def gather_one(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, i: int) -> tuple[float, float]:
+    """Internal force on particle ``i``: its rows of ``fc`` summed in CSR order."""
+    fx = 0.0
+    fy = 0.0
+    for k in range(ptr[i], ptr[i + 1]):
+        r = idx[k]
+        fx += fc[r, 0]
+        fy += fc[r, 1]
+    return fx, fy
+
+
+@nb.njit(parallel=True, cache=True)
+def gather(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, out: np.ndarray) -> None:
+    """Internal particle forces (n, 2) [N] from the cluster forces, race-free."""
+    n = out.shape[0]
+    for i in nb.prange(n):
+        fx, fy = gather_one(fc, ptr, idx, i)
+        out[i, 0] = fx
+        out[i, 1] = fy
+
+
+@nb.njit(parallel=True, cache=True)
+def strain_energy(K6: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
+    """Contact strain energy per cluster ``½ fᵀ K̄⁻¹ f`` [J] (= ½ u_nᵀ K̄ u_n), Cholesky solve."""
+    nc = f.shape[0]
+    for c in nb.prange(nc):
+        a00 = K6[c, 0]
+        a11 = K6[c, 1]
+        a22 = K6[c, 2]
+        a01 = K6[c, 3]
+        a12 = K6[c, 4]
+        a02 = K6[c, 5]
+        l00 = math.sqrt(a00)
+        l10 = a01 / l00
+        l20 = a02 / l00
+        l11 = math.sqrt(a11 - l10 * l10)
+        l21 = (a12 - l20 * l10) / l11
+        l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
+        y0 = f[c, 0] / l00
+        y1 = (f[c, 1] - l10 * y0) / l11
+        y2 = (f[c, 2] - l20 * y0 - l21 * y1) / l22
+        out[c] = 0.5 * (y0 * y0 + y1 * y1 + y2 * y2)

@@ -1,0 +1,123 @@
+"""Central-difference time stepping of the particles, damping and kinematic conditions.
+
+Particles with neither an external load nor a kinematic condition carry ``aux[i] = -1`` and take
+the short path; the others index the small ``aux`` arrays:
+
+* ``fext`` (k, 2) external force at full load [N] (scaled by the load factor λ);
+* ``bc_mode`` (k, 2) int8: 0 free, 1 prescribed displacement, 2 prescribed velocity;
+* ``bc_value`` (k, 2): displacement [m] or velocity [m/s] at full ramp; ``bc_ramp`` (k, 2) [s];
+* ``fres`` (k, 2) out: the resultant ``F_int + λ F_ext`` of the step (reactions, unbalance).
+
+Cycle of one step (velocities at half steps, MDEM.md §3): the particle pass turns the cluster
+forces ``fc`` of ``xⁿ`` into ``vⁿ⁺½`` and ``xⁿ⁺¹``; the cluster pass then updates the contact forces
+with ``du = Δv·n dt`` and writes the ``fc`` of ``xⁿ⁺¹``. After every step ``fc`` matches the state.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .forces import cluster_pass, gather_one
+from .laws import central_difference_velocity, local_damping_force, ramp
+
+
+@nb.njit(parallel=True, cache=True)
+def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np.ndarray,
+                  ptr: np.ndarray, idx: np.ndarray, fc: np.ndarray, aux: np.ndarray,
+                  fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
+                  bc_ramp: np.ndarray, fres: np.ndarray, lam: float, t_next: float,
+                  alpha: float, c_visc: float, dt: float, track: bool, work: np.ndarray) -> None:
+    """Advance all particles one step (Newton's second law, central differences).
+
+    Args:
+        pos, vel: (n, 2) positions [m] and half-step velocities [m/s], updated in place.
+        X0: (n, 2) reference positions [m] (prescribed displacements are measured from them).
+        inv_mass: (n,) inverse lumped masses [1/kg].
+        ptr, idx, fc: the cluster forces and the CSR map (see :mod:`.forces`).
+        aux, fext, bc_mode, bc_value, bc_ramp, fres: see the module docstring.
+        lam: load factor of the external forces.
+        t_next: time at the end of the step [s] (for kinematic ramps).
+        alpha: local non-viscous damping coefficient (Cundall), 0 for none.
+        c_visc: mass-proportional viscous damping [1/s], 0 for none.
+        dt: time step [s].
+        track: accumulate energy terms into ``work``.
+        work: (n, 2) per particle: [:, 0] work of external forces and reactions [J],
+            [:, 1] energy dissipated by damping [J] (only when ``track``).
+    """
+    n = pos.shape[0]
+    for i in nb.prange(n):
+        fx, fy = gather_one(fc, ptr, idx, i)
+        k = aux[i]
+        if k >= 0:
+            fx += lam * fext[k, 0]
+            fy += lam * fext[k, 1]
+            fres[k, 0] = fx
+            fres[k, 1] = fy
+        im = inv_mass[i]
+        for d in range(2):
+            F = fx if d == 0 else fy
+            v_old = vel[i, d]
+            mode = 0
+            if k >= 0:
+                mode = bc_mode[k, d]
+            if mode == 0:
+                fd = local_damping_force(F, v_old, alpha) if alpha > 0.0 else 0.0
+                v_new = central_difference_velocity(v_old, F + fd, im, c_visc, dt)
+                if track:
+                    vm = 0.5 * (v_old + v_new)
+                    # Dissipated = minus the power of the damping forces.
+                    work[i, 1] -= (fd - c_visc * vm / im) * vm * dt
+                    if k >= 0:
+                        work[i, 0] += lam * fext[k, d] * vm * dt
+            else:
+                r = ramp(t_next, bc_ramp[k, d])
+                if mode == 1:
+                    v_new = (X0[i, d] + bc_value[k, d] * r - pos[i, d]) / dt
+                else:
+                    v_new = bc_value[k, d] * r
+                if track:
+                    vm = 0.5 * (v_old + v_new)
+                    # Reaction R = m a − F_int − λF_ext; the body receives λF_ext + R.
+                    reac = (v_new - v_old) / (dt * im) - F
+                    work[i, 0] += (lam * fext[k, d] + reac) * vm * dt
+            vel[i, d] = v_new
+            pos[i, d] += dt * v_new
+
+
+@nb.njit(cache=True)
+def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, vel: np.ndarray,
+              X0: np.ndarray, dirpos_is_ref: bool, inv_mass: np.ndarray, tri: np.ndarray,
+              K6: np.ndarray, f: np.ndarray, fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray,
+              aux: np.ndarray, fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
+              bc_ramp: np.ndarray, fres: np.ndarray, load_ramp: float, static: bool,
+              alpha: float, c_visc: float, track: bool, work: np.ndarray, bad: np.ndarray,
+              flag: np.ndarray) -> int:
+    """Run ``nsteps`` steps of the cycle (particle pass, then cluster pass).
+
+    Args:
+        step0, t0: step number and time [s] at the start.
+        dirpos_is_ref: small-strain option: contact directions from ``X0`` instead of ``pos``.
+        load_ramp: ramp time [s] of the external forces.
+        static: full loads and kinematic values at once (λ = 1, ramps done), as a static
+            stage needs.
+        Others: see :func:`particle_pass` and :func:`.forces.cluster_pass`.
+
+    Returns:
+        The number of steps run: fewer than ``nsteps`` if a cluster went non-finite.
+    """
+    for s in range(nsteps):
+        t_next = t0 + (s + 1) * dt
+        if static:
+            lam = 1.0
+            t_eval = np.inf
+        else:
+            lam = ramp(t0 + s * dt, load_ramp)
+            t_eval = t_next
+        particle_pass(pos, vel, X0, inv_mass, ptr, idx, fc, aux, fext, bc_mode, bc_value,
+                      bc_ramp, fres, lam, t_eval, alpha, c_visc, dt, track, work)
+        dirpos = X0 if dirpos_is_ref else pos
+        cluster_pass(dirpos, vel, tri, K6, f, dt, fc, bad, step0 + s + 1, flag,
+                     not dirpos_is_ref)
+        if flag[0] != 0:
+            return s + 1
+    return nsteps

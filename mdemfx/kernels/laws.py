@@ -1,0 +1,55 @@
+"""Physical laws as small scalar functions, inlined into the loops of the other kernels.
+
+Each law is written once here and used by every loop that needs it.
+"""
+from __future__ import annotations
+
+import numba as nb
+
+
+@nb.njit(inline="always", cache=True)
+def elastic_cluster_increment(k00: float, k11: float, k22: float, k01: float, k12: float,
+                              k02: float, du0: float, du1: float, du2: float
+                              ) -> tuple[float, float, float]:
+    """Incremental cluster law ``df_n = K̄ du_n`` (Eq. 1), K̄ symmetric.
+
+    Args:
+        k00..k02: the six independent entries of K̄ [N/m].
+        du0, du1, du2: contact stretch increments [m].
+
+    Returns:
+        The three contact force increments [N] (tension positive).
+    """
+    return (k00 * du0 + k01 * du1 + k02 * du2,
+            k01 * du0 + k11 * du1 + k12 * du2,
+            k02 * du0 + k12 * du1 + k22 * du2)
+
+
+@nb.njit(inline="always", cache=True)
+def ramp(t: float, t_ramp: float) -> float:
+    """Linear load ramp: 0 at t = 0, 1 from ``t_ramp`` on (1 at once if ``t_ramp <= 0``)."""
+    if t_ramp <= 0.0:
+        return 1.0
+    r = t / t_ramp
+    return r if r < 1.0 else 1.0
+
+
+@nb.njit(inline="always", cache=True)
+def local_damping_force(force: float, velocity: float, alpha: float) -> float:
+    """Cundall's local non-viscous damping ``F_d = −α |F| sign(v)`` for one degree of freedom."""
+    if velocity > 0.0:
+        return -alpha * abs(force)
+    if velocity < 0.0:
+        return alpha * abs(force)
+    return 0.0
+
+
+@nb.njit(inline="always", cache=True)
+def central_difference_velocity(v_old: float, force: float, inv_mass: float, c_visc: float,
+                                dt: float) -> float:
+    """Velocity at the next half step, central differences with mass-proportional viscous damping.
+
+    ``m (v⁺ − v⁻)/dt = F − c m (v⁺ + v⁻)/2`` solved for ``v⁺`` (second order, stable for any c).
+    """
+    h = 0.5 * c_visc * dt
+    return ((1.0 - h) * v_old + dt * force * inv_mass) / (1.0 + h)

@@ -1,0 +1,21 @@
+// Rectangle W x H, unstructured triangles of size h. Parameters (gmsh -setnumber NAME VALUE):
+If(!Exists(W)) W = 1.0; EndIf
+If(!Exists(H)) H = 1.0; EndIf
+If(!Exists(h)) h = 0.1; EndIf
+Point(1) = {0, 0, 0, h};
+Point(2) = {W, 0, 0, h};
+Point(3) = {W, H, 0, h};
+Point(4) = {0, H, 0, h};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 1};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Physical Curve("bottom") = {1};
+Physical Curve("right") = {2};
+Physical Curve("top") = {3};
+Physical Curve("left") = {4};
+Physical Point("corner") = {1};
+Physical Point("corner_br") = {2};
+Physical Surface("domain") = {1};
