@@ -21,7 +21,7 @@ import numpy as np
 from .laws import elastic_cluster_increment
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def _direction(pos: np.ndarray, a: int, b: int) -> tuple[float, float]:
     dx = pos[b, 0] - pos[a, 0]
     dy = pos[b, 1] - pos[a, 1]
@@ -29,17 +29,38 @@ def _direction(pos: np.ndarray, a: int, b: int) -> tuple[float, float]:
     return dx * inv, dy * inv
 
 
-@nb.njit(inline="always", cache=True)
-def _midpoint_direction(pos: np.ndarray, vel: np.ndarray, a: int, b: int, h: float
-                        ) -> tuple[float, float]:
-    """Direction of the branch a→b at mid-step, ``x − h v`` (h = dt/2)."""
-    dx = pos[b, 0] - pos[a, 0] - h * (vel[b, 0] - vel[a, 0])
-    dy = pos[b, 1] - pos[a, 1] - h * (vel[b, 1] - vel[a, 1])
-    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
-    return dx * inv, dy * inv
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def _stretch_increment(pos: np.ndarray, vel: np.ndarray, a: int, b: int, dt: float,
+                       corotational: bool) -> tuple[float, float, float]:
+    """Current unit direction ``n`` of branch a→b and its stretch increment ``du``.
+
+    Small strain: ``du = (v_b − v_a)·n dt`` with ``n`` from ``pos`` (the reference positions).
+    Co-rotational: ``du = (v_b − v_a)·n_mid dt`` with ``n_mid`` the branch direction at mid-step,
+    ``d_mid = d − (v_b − v_a) dt/2`` (``d`` the current branch), written as
+    ``(Δv·d − |Δv|² dt/2) / |d_mid|``: zero in exact arithmetic for a rigid rotation, since the
+    chord of the rotation is normal to ``d_mid``. ``1/|d_mid|`` comes from ``1/|d|`` by the
+    series of ``(1 + δ)^(−1/2)``; δ is the strain increment of a step (≲1e-6), so the
+    truncation O(δ³) is below round-off and one square root serves both directions.
+    """
+    dx = pos[b, 0] - pos[a, 0]
+    dy = pos[b, 1] - pos[a, 1]
+    wx = vel[b, 0] - vel[a, 0]
+    wy = vel[b, 1] - vel[a, 1]
+    q = dx * dx + dy * dy
+    inv = 1.0 / math.sqrt(q)
+    nx = dx * inv
+    ny = dy * inv
+    wd = wx * dx + wy * dy
+    if not corotational:
+        return nx, ny, wd * inv * dt
+    h = 0.5 * dt
+    ww = wx * wx + wy * wy
+    delta = (h * h * ww - 2.0 * h * wd) / q          # |d_mid|²/|d|² − 1
+    corr = 1.0 - 0.5 * delta + 0.375 * delta * delta
+    return nx, ny, (wd - h * ww) * inv * corr * dt
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, cache=True, error_model="numpy")
 def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.ndarray,
                  f: np.ndarray, dt: float, fc: np.ndarray, bad: np.ndarray, step: int,
                  flag: np.ndarray, corotational: bool) -> None:
@@ -63,23 +84,13 @@ def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.nd
         corotational: use the mid-step and current directions (else ``dirpos`` only).
     """
     nc = tri.shape[0]
-    h = 0.5 * dt
     for c in nb.prange(nc):
         i0 = tri[c, 0]
         i1 = tri[c, 1]
         i2 = tri[c, 2]
-        n0x, n0y = _direction(dirpos, i0, i1)
-        n1x, n1y = _direction(dirpos, i1, i2)
-        n2x, n2y = _direction(dirpos, i2, i0)
-        if corotational and dt != 0.0:
-            m0x, m0y = _midpoint_direction(dirpos, vel, i0, i1, h)
-            m1x, m1y = _midpoint_direction(dirpos, vel, i1, i2, h)
-            m2x, m2y = _midpoint_direction(dirpos, vel, i2, i0, h)
-        else:
-            m0x, m0y, m1x, m1y, m2x, m2y = n0x, n0y, n1x, n1y, n2x, n2y
-        du0 = ((vel[i1, 0] - vel[i0, 0]) * m0x + (vel[i1, 1] - vel[i0, 1]) * m0y) * dt
-        du1 = ((vel[i2, 0] - vel[i1, 0]) * m1x + (vel[i2, 1] - vel[i1, 1]) * m1y) * dt
-        du2 = ((vel[i0, 0] - vel[i2, 0]) * m2x + (vel[i0, 1] - vel[i2, 1]) * m2y) * dt
+        n0x, n0y, du0 = _stretch_increment(dirpos, vel, i0, i1, dt, corotational)
+        n1x, n1y, du1 = _stretch_increment(dirpos, vel, i1, i2, dt, corotational)
+        n2x, n2y, du2 = _stretch_increment(dirpos, vel, i2, i0, dt, corotational)
         d0, d1, d2 = elastic_cluster_increment(K6[c, 0], K6[c, 1], K6[c, 2], K6[c, 3], K6[c, 4],
                                                K6[c, 5], du0, du1, du2)
         f0 = f[c, 0] + d0
@@ -101,7 +112,7 @@ def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.nd
         fc[r + 2, 1] = f2 * n2y - f1 * n1y
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def gather_one(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, i: int) -> tuple[float, float]:
     """Internal force on particle ``i``: its rows of ``fc`` summed in CSR order."""
     fx = 0.0
@@ -113,7 +124,7 @@ def gather_one(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, i: int) -> tupl
     return fx, fy
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, cache=True, error_model="numpy")
 def gather(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, out: np.ndarray) -> None:
     """Internal particle forces (n, 2) [N] from the cluster forces, race-free."""
     n = out.shape[0]
@@ -123,7 +134,7 @@ def gather(fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray, out: np.ndarray) ->
         out[i, 1] = fy
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, cache=True, error_model="numpy")
 def strain_energy(K6: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
     """Contact strain energy per cluster ``½ fᵀ K̄⁻¹ f`` [J] (= ½ u_nᵀ K̄ u_n), Cholesky solve."""
     nc = f.shape[0]

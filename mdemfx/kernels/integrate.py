@@ -21,7 +21,7 @@ from .forces import cluster_pass, gather_one
 from .laws import central_difference_velocity, local_damping_force, ramp
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, cache=True, error_model="numpy")
 def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np.ndarray,
                   ptr: np.ndarray, idx: np.ndarray, fc: np.ndarray, aux: np.ndarray,
                   fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
@@ -84,7 +84,7 @@ def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np
             pos[i, d] += dt * v_new
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, vel: np.ndarray,
               X0: np.ndarray, dirpos_is_ref: bool, inv_mass: np.ndarray, tri: np.ndarray,
               K6: np.ndarray, f: np.ndarray, fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray,

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numba as nb
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def elastic_cluster_increment(k00: float, k11: float, k22: float, k01: float, k12: float,
                               k02: float, du0: float, du1: float, du2: float
                               ) -> tuple[float, float, float]:
@@ -25,7 +25,7 @@ def elastic_cluster_increment(k00: float, k11: float, k22: float, k01: float, k1
             k02 * du0 + k12 * du1 + k22 * du2)
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def ramp(t: float, t_ramp: float) -> float:
     """Linear load ramp: 0 at t = 0, 1 from ``t_ramp`` on (1 at once if ``t_ramp <= 0``)."""
     if t_ramp <= 0.0:
@@ -34,7 +34,7 @@ def ramp(t: float, t_ramp: float) -> float:
     return r if r < 1.0 else 1.0
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def local_damping_force(force: float, velocity: float, alpha: float) -> float:
     """Cundall's local non-viscous damping ``F_d = −α |F| sign(v)`` for one degree of freedom."""
     if velocity > 0.0:
@@ -44,7 +44,7 @@ def local_damping_force(force: float, velocity: float, alpha: float) -> float:
     return 0.0
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def central_difference_velocity(v_old: float, force: float, inv_mass: float, c_visc: float,
                                 dt: float) -> float:
     """Velocity at the next half step, central differences with mass-proportional viscous damping.
