@@ -144,7 +144,7 @@ class Simulation:
         self.work = np.zeros((n, 2))
         self.time = 0.0
         self.step = 0
-        self.lam = 0.0
+        self.lam = 1.0  # load factor of the external forces: full loads unless a ramp says not
         self._refresh_forces()
         self.history: list[StageResult] = []
 
@@ -166,7 +166,7 @@ class Simulation:
                      self.bad, self.step, self._flag, not self.small_strain)
 
     def set_state(self, displacement: np.ndarray, stress: np.ndarray | None = None,
-                  velocity: np.ndarray | None = None) -> None:
+                  velocity: np.ndarray | None = None, load_factor: float = 1.0) -> None:
         """Start from a given field (handover from the continuum, MDEM.md §4).
 
         Args:
@@ -174,6 +174,7 @@ class Simulation:
             stress: (nc, 3) effective cluster stress [Pa]; the contact forces become
                 ``f_n = t A M⁻ᵀ σ``. None keeps the current forces.
             velocity: (n, 2) [m/s], default zero.
+            load_factor: the load factor λ of the external forces in this state.
         """
         u = np.asarray(displacement, float)
         if u.shape != self.X0.shape or not np.all(np.isfinite(u)):
@@ -181,6 +182,7 @@ class Simulation:
                              f"{u.shape}")
         self.pos[:] = self.X0 + u
         self.vel[:] = 0.0 if velocity is None else velocity
+        self.lam = float(load_factor)
         if stress is not None:
             s = np.asarray(stress, float)
             if s.shape != (self.n_clusters, 3) or not np.all(np.isfinite(s)):

@@ -1,0 +1,122 @@
+"""Engine speed: cluster-steps per second, 1 thread and all cores, against a PETSc MatMult step.
+
+For meshes of about 1e4, 1e5 and 1e6 clusters (the rectangle of meshes/rectangle.geo) this
+prints, for the MDEM explicit step (co-rotational and small-strain):
+
+* cluster-steps/s on 1 thread and on all cores, and the parallel speed-up;
+* the same step on the file's node order instead of the Morton order (what locality buys);
+* a PETSc explicit step on the dolfinx-assembled stiffness of the same mesh (one MatMultAdd and
+  two VecAXPY, :class:`mdemfx.fem.PetscExplicit`), measured in the same run, single process,
+  as the ratio MDEM / PETSc in time per step.
+
+Usage: ``python benchmarks/bench_engine.py [--sizes 1e4 1e5 1e6] [--seconds 1.5]``.
+Figures go to stdout and ``results/bench_engine.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from mdemfx.engine import Damping, Simulation
+from mdemfx.material import Material
+from mdemfx.mesh import generate, read_msh, reorder
+from mdemfx.model import Fixed, Model, Traction
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def build(n_clusters: float, locality: bool = True):
+    # An unstructured Frontal-Delaunay mesh of a unit square has about 2.3/h² triangles.
+    h = math.sqrt(2.3 / n_clusters)
+    mesh = read_msh(generate(ROOT / "meshes" / "rectangle.geo", params={"h": h},
+                             cache_dir=ROOT / ".cache" / "meshes"))
+    mesh = reorder(mesh) if locality else mesh
+    rock = Material.isotropic(10e9, 0.25, 2500.0)
+    return Model(mesh, rock, [Fixed("left"), Traction("right", (1e6, 0.0))])
+
+
+def rate_mdem(sim: Simulation, seconds: float) -> float:
+    """Cluster-steps per second of the bare step (no energy tracking)."""
+    inv_m = 1.0 / sim.mass
+    d = Damping(local=0.7)
+    dt = sim.stage_dt(d)
+    sim._advance(5, dt, inv_m, d, 0.0, False, 0.0, False)       # compile / warm caches
+    n = 5
+    while True:
+        t = time.perf_counter()
+        sim._advance(n, dt, inv_m, d, 0.0, False, 0.0, False)
+        el = time.perf_counter() - t
+        if el > seconds:
+            return sim.n_clusters * n / el
+        n = int(n * max(2.0, 1.2 * seconds / max(el, 1e-6)))
+
+
+def rate_petsc(model: Model, seconds: float) -> tuple[float, float]:
+    from mdemfx.fem import PetscExplicit
+
+    t0 = time.perf_counter()
+    px = PetscExplicit(model)
+    setup = time.perf_counter() - t0
+    dt = 0.5 * px.stable_dt(50)
+    px.steps(5, dt)
+    n = 5
+    while True:
+        t = time.perf_counter()
+        px.steps(n, dt)
+        el = time.perf_counter() - t
+        if el > seconds:
+            return model.mesh.n_cells * n / el, setup
+        n = int(n * max(2.0, 1.2 * seconds / max(el, 1e-6)))
+
+
+def main(argv=None) -> dict:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6])
+    p.add_argument("--seconds", type=float, default=1.5)
+    p.add_argument("--no-petsc", action="store_true")
+    p.add_argument("--out", default=str(ROOT / "results" / "bench_engine.json"))
+    a = p.parse_args(argv)
+    ncores = numba.config.NUMBA_NUM_THREADS
+    rows = []
+    print(f"{'clusters':>9} {'mode':>12} {'1 thread':>11} {f'{ncores} threads':>11} "
+          f"{'speed-up':>8} {'ns/cl-step':>10} {'file order':>11} {'PETSc':>11} {'MDEM/PETSc':>10}")
+    for size in a.sizes:
+        model = build(size)
+        row = {"n_clusters": model.mesh.n_cells, "n_particles": model.mesh.n_points}
+        petsc = None
+        if not a.no_petsc:
+            petsc, setup = rate_petsc(model, a.seconds)
+            row["petsc_cluster_steps_per_s"] = petsc
+            row["petsc_setup_s"] = setup
+        raw_model = build(size, locality=False)
+        for small in (False, True):
+            mode = "small-strain" if small else "co-rotational"
+            sim = Simulation(model, small_strain=small)
+            numba.set_num_threads(1)
+            r1 = rate_mdem(sim, a.seconds)
+            numba.set_num_threads(ncores)
+            rn = rate_mdem(sim, a.seconds)
+            raw = Simulation(raw_model, small_strain=small)
+            rraw = rate_mdem(raw, a.seconds)
+            row[mode] = {"one_thread": r1, "all_threads": rn, "speedup": rn / r1,
+                         "file_order_all_threads": rraw,
+                         "ratio_vs_petsc": (rn / petsc) if petsc else None}
+            print(f"{model.mesh.n_cells:9d} {mode:>12} {r1:11.3e} {rn:11.3e} {rn / r1:8.2f} "
+                  f"{1e9 / r1:10.1f} {rraw:11.3e} "
+                  + (f"{petsc:11.3e} {rn / petsc:10.2f}" if petsc else ""), flush=True)
+        rows.append(row)
+    out = {"threads": ncores, "rows": rows,
+           "note": "cluster-steps/s; PETSc is one process (MatMultAdd + 2 VecAXPY per step)"}
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.out).write_text(json.dumps(out, indent=2))
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,18 @@
+"""FEniCSx (dolfinx 0.5) twin of the MDEM engine: the only package that imports dolfinx, ufl,
+petsc4py and mpi4py.
+
+* :func:`to_dolfinx` / :class:`FemMesh`: the dolfinx mesh of an mdemfx Mesh (read from the same
+  ``.msh`` through :func:`mdemfx.mesh.gmsh_model`, serial) and the node, dof and cell maps.
+* :func:`solve` -> :class:`FemSolution`: static P1 linear elasticity with the Model's conditions.
+* :func:`assemble_stiffness`: the P1 stiffness in mdemfx dof order (scipy CSR), to compare with
+  the MDEM ``Σ Gᵀ K̄ G``.
+* :class:`PetscExplicit`: explicit central-difference steps with PETSc, a speed reference.
+"""
+from .elasticity import (FemSolution, assemble_load, assemble_stiffness, assemble_stiffness_petsc,
+                         check_rigid_motion, eps_voigt, lu_package, solve)
+from .explicit import PetscExplicit, lumped_mass
+from .mapping import FemError, FemMesh, to_dolfinx
+
+__all__ = ["FemMesh", "FemError", "to_dolfinx", "FemSolution", "solve", "assemble_stiffness",
+           "assemble_stiffness_petsc", "assemble_load", "lu_package", "check_rigid_motion",
+           "eps_voigt", "PetscExplicit", "lumped_mass"]

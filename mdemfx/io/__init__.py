@@ -1,0 +1,23 @@
+"""Output layer of mdemfx: ParaView (XDMF 3 + HDF5), JSON/CSV results, PNG figures.
+
+All ParaView/XDMF writing in mdemfx happens here. Nothing in this package imports dolfinx or
+gmsh; pyvista (VTK) is imported only when :func:`render_pyvista` is called and matplotlib only
+when a plot is made. Every file is written atomically: a reader sees either the old file or the
+complete new one, never a partial one.
+
+* :mod:`mdemfx.io.xdmf`: :class:`XdmfSeries` (time series), :func:`write_xdmf_static`.
+* :mod:`mdemfx.io.results`: :class:`ResultsDir`, :func:`write_summary`, :func:`write_csv`,
+  :class:`History`, :func:`atomic_output`.
+* :mod:`mdemfx.io.plots`: :func:`plot_history`, :func:`plot_mesh_field`, :func:`render_pyvista`.
+"""
+from __future__ import annotations
+
+from .plots import plot_history, plot_mesh_field, render_pyvista
+from .results import History, ResultsDir, atomic_output, to_jsonable, write_csv, write_summary
+from .xdmf import VOIGT_SUFFIXES, XdmfSeries, is_voigt_name, write_xdmf_static
+
+__all__ = [
+    "XdmfSeries", "write_xdmf_static", "VOIGT_SUFFIXES", "is_voigt_name",
+    "ResultsDir", "History", "atomic_output", "write_summary", "write_csv", "to_jsonable",
+    "plot_history", "plot_mesh_field", "render_pyvista",
+]

@@ -1,0 +1,314 @@
+"""PNG figures without a display: run histories, mesh fields, and pyvista renderings.
+
+matplotlib is used through its Agg canvas directly (:class:`matplotlib.figure.Figure` +
+``FigureCanvasAgg``), never through ``pyplot``: no window, no global backend switch, no figure
+left open. pyvista renders off screen (``pyvista.OFF_SCREEN = True``, ``Plotter(off_screen=True)``);
+with no ``DISPLAY`` the VTK window class defaults to ``vtkEGLRenderWindow`` (the VTK 9.4+ wheels
+render with EGL on Mesa's llvmpipe, no X server needed), unless ``VTK_DEFAULT_OPENGL_WINDOW``
+is already set.
+
+Every PNG is written atomically (temporary name in the same folder, then :func:`os.replace`).
+Coordinates are in metres; field values in whatever unit ``label`` says (SI: Pa, m, ...).
+"""
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .results import atomic_output
+
+__all__ = ["plot_history", "plot_mesh_field", "render_pyvista"]
+
+
+def _figure(figsize: tuple[float, float]):
+    with warnings.catch_warnings():
+        # A Debian python3-matplotlib next to the venv's matplotlib (pulled in by the
+        # paraview package) makes matplotlib warn that mplot3d cannot be imported; 3D axes are
+        # not used here.
+        warnings.filterwarnings("ignore", message="Unable to import Axes3D")
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize, dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig, path_png: str | os.PathLike, dpi: int) -> Path:
+    path = Path(path_png)
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
+    return path
+
+
+def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
+                 ys: Mapping[str, Sequence[float] | np.ndarray], xlabel: str, ylabel: str,
+                 logy: bool = False, title: str | None = None, *,
+                 figsize: tuple[float, float] = (6.4, 4.0), dpi: int = 120) -> Path:
+    """Line plot of one or more curves against a common x (e.g. load-displacement, energies).
+
+    Args:
+        path_png: output PNG file.
+        x: (m,) abscissa values (e.g. time [s], displacement [m]).
+        ys: legend label -> (m,) ordinate values. NaN values leave gaps.
+        xlabel: x-axis label (with unit, e.g. ``"time [s]"``).
+        ylabel: y-axis label (with unit).
+        logy: logarithmic y axis (non-positive values are not drawn).
+        title: figure title.
+        figsize: figure size [inch].
+        dpi: resolution of the PNG.
+
+    Returns:
+        ``path_png`` as a Path.
+
+    Raises:
+        ValueError: if ``ys`` is empty or a curve's length differs from ``x``.
+    """
+    xa = np.asarray(x, dtype=np.float64).ravel()
+    if not ys:
+        raise ValueError("plot_history needs at least one curve in ys")
+    fig = _figure(figsize)
+    ax = fig.add_subplot()
+    for label, y in ys.items():
+        ya = np.asarray(y, dtype=np.float64).ravel()
+        if ya.shape != xa.shape:
+            raise ValueError(f"curve {label!r} has {ya.size} values, x has {xa.size}")
+        ax.plot(xa, ya, label=str(label), marker="." if xa.size < 40 else None)
+    if logy:
+        ax.set_yscale("log", nonpositive="mask")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, which="both" if logy else "major", alpha=0.3)
+    if len(ys) > 1 or next(iter(ys)):
+        ax.legend(loc="best", fontsize="small")
+    return _save(fig, path_png, dpi)
+
+
+def _check_mesh(points: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    p = np.asarray(points, dtype=np.float64)
+    t = np.asarray(triangles)
+    if p.ndim != 2 or p.shape[1] not in (2, 3):
+        raise ValueError(f"points must have shape (n, 2), got {p.shape}")
+    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
+        raise ValueError(f"triangles must be an integer array of shape (nc, 3), got "
+                         f"{t.shape} {t.dtype}")
+    if t.size and (t.min() < 0 or t.max() >= len(p)):
+        raise ValueError(f"triangle node indices must lie in [0, {len(p)})")
+    return p[:, :2], t
+
+
+def _where(values: np.ndarray, n: int, nc: int) -> str:
+    v = np.asarray(values)
+    if v.ndim != 1:
+        raise ValueError(f"values must be 1-D, (nc,) per cell or (n,) per node; got {v.shape}")
+    if v.shape[0] == nc:          # cell values win when n == nc (ambiguous: rare)
+        return "cell"
+    if v.shape[0] == n:
+        return "point"
+    raise ValueError(f"values have {v.shape[0]} entries; the mesh has {nc} cells and {n} points")
+
+
+def plot_mesh_field(path_png: str | os.PathLike, points: np.ndarray, triangles: np.ndarray,
+                    values: np.ndarray, title: str | None = None, cmap: str = "viridis",
+                    label: str = "", *, vmin: float | None = None, vmax: float | None = None,
+                    edges: bool = False, figsize: tuple[float, float] = (6.4, 5.0),
+                    dpi: int = 120) -> Path:
+    """A field on the triangle mesh with matplotlib ``tripcolor`` (fast, no OpenGL).
+
+    Args:
+        path_png: output PNG file.
+        points: (n, 2) node coordinates [m].
+        triangles: (nc, 3) integer node indices.
+        values: (nc,) one value per triangle (flat colours) or (n,) one per node (Gouraud
+            shading). If ``n == nc`` the values are taken per cell. NaN cells are left blank.
+        title: figure title.
+        cmap: matplotlib colour map name.
+        label: colour-bar label (with unit, e.g. ``"σxx [Pa]"``).
+        vmin: lower end of the colour scale (default: the finite minimum).
+        vmax: upper end of the colour scale (default: the finite maximum).
+        edges: draw the triangle edges.
+        figsize: figure size [inch].
+        dpi: resolution of the PNG.
+
+    Returns:
+        ``path_png`` as a Path.
+    """
+    from matplotlib.tri import Triangulation
+
+    p, t = _check_mesh(points, triangles)
+    v = np.asarray(values, dtype=np.float64)
+    where = _where(v, len(p), len(t))
+    fig = _figure(figsize)
+    ax = fig.add_subplot()
+    bad = ~np.isfinite(v)
+    if where == "cell":
+        tri = Triangulation(p[:, 0], p[:, 1], t, mask=bad if bad.any() else None)
+        art = ax.tripcolor(tri, facecolors=np.where(bad, 0.0, v), cmap=cmap, vmin=vmin,
+                           vmax=vmax, shading="flat",
+                           edgecolors="k" if edges else "face", linewidth=0.2 if edges else 0)
+    else:
+        mask = bad[t].any(axis=1) if bad.any() else None
+        tri = Triangulation(p[:, 0], p[:, 1], t, mask=mask)
+        art = ax.tripcolor(tri, np.where(bad, 0.0, v), cmap=cmap, vmin=vmin, vmax=vmax,
+                           shading="gouraud")
+        if edges:
+            ax.triplot(tri, color="k", linewidth=0.2)
+    if (vmin is None or vmax is None) and np.isfinite(v).any():
+        lo, hi = np.nanmin(v[np.isfinite(v)]), np.nanmax(v[np.isfinite(v)])
+        art.set_clim(lo if vmin is None else vmin, hi if vmax is None else vmax)
+    fig.colorbar(art, ax=ax, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title)
+    return _save(fig, path_png, dpi)
+
+
+def _prefer_egl() -> None:
+    """With no X display, let VTK pick its EGL window (unless the user chose a window class)."""
+    if os.environ.get("DISPLAY") or os.environ.get("VTK_DEFAULT_OPENGL_WINDOW"):
+        return
+    try:
+        from vtkmodules import vtkRenderingOpenGL2 as gl
+    except ImportError:
+        return
+    if hasattr(gl, "vtkEGLRenderWindow"):
+        os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkEGLRenderWindow"
+
+
+#: Modules whose shared libraries clash with the VTK wheel's C++ runtime in one process (a
+#: segfault inside VTK's std::regex was seen with dolfinx/PETSc loaded): render elsewhere then.
+_CLASHING_MODULES = ("dolfinx", "petsc4py")
+
+
+def _render_in_subprocess(path_png, points, triangles, values, name, displacement, scale,
+                          **kw) -> Path:
+    """Run :func:`render_pyvista` in a fresh Python process (arrays passed through an .npz)."""
+    import json
+    import subprocess
+    import tempfile
+
+    path = Path(path_png)
+    with tempfile.TemporaryDirectory() as tmp:
+        arrays = {"points": np.asarray(points), "triangles": np.asarray(triangles),
+                  "values": np.asarray(values)}
+        if displacement is not None:
+            arrays["displacement"] = np.asarray(displacement)
+        np.savez(Path(tmp) / "in.npz", **arrays)
+        opts = {"path": str(path.resolve()), "name": name, "scale": float(scale),
+                **{k: (list(v) if isinstance(v, tuple) else v) for k, v in kw.items()}}
+        code = ("import json, sys, numpy as np\n"
+                "from mdemfx.io.plots import render_pyvista\n"
+                "d = np.load(sys.argv[1]); o = json.loads(sys.argv[2])\n"
+                "ws = o.pop('window_size'); cl = o.pop('clim')\n"
+                "render_pyvista(o.pop('path'), d['points'], d['triangles'], d['values'], "
+                "o.pop('name'), d['displacement'] if 'displacement' in d else None, "
+                "o.pop('scale'), window_size=tuple(ws), clim=tuple(cl) if cl else None, **o)\n")
+        r = subprocess.run([sys.executable, "-c", code, str(Path(tmp) / "in.npz"),
+                            json.dumps(opts)], capture_output=True, text=True)
+    if r.returncode != 0:
+        tail = (r.stderr or r.stdout).strip().splitlines()[-3:]
+        raise RuntimeError(f"pyvista rendering in a subprocess failed: {' | '.join(tail)}")
+    return path
+
+
+def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: np.ndarray,
+                   values: np.ndarray, name: str, displacement: np.ndarray | None = None,
+                   scale: float = 1.0, *, cmap: str = "viridis", show_edges: bool = False,
+                   window_size: tuple[int, int] = (1024, 768), title: str | None = None,
+                   clim: tuple[float, float] | None = None) -> Path:
+    """Render a mesh field off screen with pyvista (VTK) and save a screenshot.
+
+    Args:
+        path_png: output PNG file.
+        points: (n, 2) node coordinates [m].
+        triangles: (nc, 3) integer node indices.
+        values: (nc,) per-cell or (n,) per-node scalar field (cell wins when n == nc).
+        name: the field's name, used as the scalar-bar title (put the unit in it).
+        displacement: optional (n, 2) nodal displacements [m]; the mesh is drawn at
+            ``points + scale * displacement``.
+        scale: displacement magnification factor [-].
+        cmap: colour map name.
+        show_edges: draw triangle edges.
+        window_size: image size (width, height) [pixel].
+        title: text drawn in the upper-left corner.
+        clim: colour range (min, max); default the data range.
+
+    Returns:
+        ``path_png`` as a Path.
+
+    Raises:
+        ValueError: on inconsistent shapes.
+        RuntimeError: if pyvista/VTK cannot render off screen here (no usable EGL/OSMesa/X),
+            or the rendered image comes out blank.
+    """
+    if any(m in sys.modules for m in _CLASHING_MODULES):
+        return _render_in_subprocess(path_png, points, triangles, values, name, displacement,
+                                     scale, cmap=cmap, show_edges=show_edges,
+                                     window_size=window_size, title=title, clim=clim)
+    p, t = _check_mesh(points, triangles)
+    v = np.asarray(values, dtype=np.float64)
+    where = _where(v, len(p), len(t))
+    xyz = np.column_stack([p, np.zeros(len(p))])
+    if displacement is not None:
+        d = np.asarray(displacement, dtype=np.float64)
+        if d.shape not in ((len(p), 2), (len(p), 3)):
+            raise ValueError(f"displacement must have shape ({len(p)}, 2), got {d.shape}")
+        xyz[:, :2] += float(scale) * d[:, :2]
+    path = Path(path_png)
+
+    _prefer_egl()
+    try:
+        import pyvista as pv
+    except ImportError as e:          # pragma: no cover - pyvista is a dependency
+        raise RuntimeError(f"render_pyvista needs pyvista: {e}") from e
+    pv.OFF_SCREEN = True
+    faces = np.column_stack([np.full(len(t), 3, dtype=np.int64), t.astype(np.int64)]).ravel()
+    mesh = pv.PolyData(xyz, faces)
+    if where == "cell":
+        mesh.cell_data[name] = v
+    else:
+        mesh.point_data[name] = v
+
+    plotter = None
+    try:
+        plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
+        plotter.set_background("white")
+        plotter.add_mesh(mesh, scalars=name, preference=where, cmap=cmap, clim=clim,
+                         show_edges=show_edges, nan_color="lightgray",
+                         scalar_bar_args={"title": name, "color": "black", "vertical": True})
+        if title:
+            plotter.add_text(title, position="upper_left", font_size=12, color="black")
+        plotter.view_xy()
+        plotter.reset_camera()
+        image = plotter.screenshot(None, return_img=True)
+    except Exception as e:  # noqa: BLE001 - any VTK/GL failure means "cannot render here"
+        raise RuntimeError(
+            "pyvista could not render off screen in this environment "
+            f"({type(e).__name__}: {e}). It needs VTK with EGL or OSMesa (VTK >= 9.4 wheels), "
+            "or an X server: install xvfb and call pyvista.start_xvfb() first, or set "
+            "VTK_DEFAULT_OPENGL_WINDOW. plot_mesh_field() works without OpenGL.") from e
+    finally:
+        if plotter is not None:
+            plotter.close()
+    if image is None or np.asarray(image).std() == 0:
+        raise RuntimeError("pyvista rendered a blank image: off-screen OpenGL does not work "
+                           "here; use plot_mesh_field() instead")
+    _write_png(path, np.asarray(image))
+    return path
+
+
+def _write_png(path: Path, image: np.ndarray) -> None:
+    """Write an (h, w, 3|4) uint8 image as PNG, atomically."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Unable to import Axes3D")
+        from matplotlib.image import imsave
+    with atomic_output(path) as tmp:
+        imsave(tmp, image, format="png")
