@@ -1,0 +1,56 @@
+"""Workflows and the CLI in their quick sizes: the figures of the issues, asserted."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mdemfx import cli
+
+
+def test_cli_lists_workflows():
+    r = subprocess.run([sys.executable, "-m", "mdemfx", "list"], capture_output=True, text=True)
+    assert r.returncode == 0
+    assert "fem_equivalence" in r.stdout
+
+
+def test_cli_unknown_workflow():
+    with pytest.raises(SystemExit, match="no workflow named 'nope'"):
+        cli.main(["run", "nope"])
+
+
+@pytest.fixture(scope="module", params=["strain", "stress"])
+def fem_equivalence(request, tmp_path_factory):
+    out = tmp_path_factory.mktemp(f"feq_{request.param}")
+    rc = cli.main(["run", "fem_equivalence", "--quick", "--out", str(out),
+                   "--plane", request.param])
+    return rc, out, json.loads((out / "summary.json").read_text())
+
+
+def test_fem_equivalence_figures(fem_equivalence):
+    rc, out, s = fem_equivalence
+    assert rc == 0
+    assert s["stiffness_rel_diff"] <= 1e-10
+    assert s["displacement_rel_diff"] <= 1e-6
+    assert s["stress_rel_diff"] <= 1e-5
+    assert s["handover_unbalanced_ratio"] <= 1e-9
+    assert s["handover_drift_1000_steps"] <= 1e-9
+    p = s["patch_test"]
+    assert max(p["mdem_displacement_max_rel_err"], p["fem_displacement_max_rel_err"]) < 1e-9
+    assert max(p["mdem_stress_max_rel_err"], p["fem_stress_max_rel_err"]) < 1e-8
+    # Co-rotational MDEM differs from linear FEM at the order of the strain, not more.
+    assert 0 < s["corotational_displacement_rel_diff"] < 10 * s["max_strain"]
+
+
+def test_fem_equivalence_outputs(fem_equivalence):
+    _, out, s = fem_equivalence
+    for name in ("summary.json", "mdem.xdmf", "mdem.h5", "fem.xdmf", "fem.h5",
+                 "history_relax-small-strain.csv", "convergence.png",
+                 "displacement_difference.png", "stress_yy_mdem.png"):
+        assert (out / name).is_file() and (out / name).stat().st_size > 100, name
+    header = (out / "history_relax-small-strain.csv").read_text().splitlines()[0]
+    assert "unbalanced_ratio" in header and "reaction_bottom_y" in header
+    # No temporary or half-written files left behind.
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
