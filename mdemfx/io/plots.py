@@ -249,10 +249,6 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
         RuntimeError: if pyvista/VTK cannot render off screen here (no usable EGL/OSMesa/X),
             or the rendered image comes out blank.
     """
-    if any(m in sys.modules for m in _CLASHING_MODULES):
-        return _render_in_subprocess(path_png, points, triangles, values, name, displacement,
-                                     scale, cmap=cmap, show_edges=show_edges,
-                                     window_size=window_size, title=title, clim=clim)
     p, t = _check_mesh(points, triangles)
     v = np.asarray(values, dtype=np.float64)
     where = _where(v, len(p), len(t))
@@ -262,6 +258,10 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
         if d.shape not in ((len(p), 2), (len(p), 3)):
             raise ValueError(f"displacement must have shape ({len(p)}, 2), got {d.shape}")
         xyz[:, :2] += float(scale) * d[:, :2]
+    if any(m in sys.modules for m in _CLASHING_MODULES):
+        return _render_in_subprocess(path_png, points, triangles, values, name, displacement,
+                                     scale, cmap=cmap, show_edges=show_edges,
+                                     window_size=window_size, title=title, clim=clim)
     path = Path(path_png)
 
     _prefer_egl()
