@@ -26,7 +26,9 @@ $(STAMP): pyproject.toml constraints.txt Makefile
 	fi
 	@test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages .venv
 	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[test]'
-	@$(PY) -c "import numpy, dolfinx, numba; v = numpy.__version__; \
+	@$(PY) -m pip uninstall -q -y h5py 2>/dev/null || true
+	@$(PY) -c "import numpy, dolfinx, numba, h5py; v = numpy.__version__; \
+	  assert h5py.__file__.startswith('/usr/lib/python3/'), f'h5py must come from Debian, not {h5py.__file__}'; \
 	  assert v.startswith('1.24'), f'numpy {v}: dolfinx 0.5 needs Debian numpy 1.24'; \
 	  print('set-up ok: numpy', v, 'dolfinx', dolfinx.__version__, 'numba', numba.__version__)"
 	@touch $@
