@@ -46,8 +46,7 @@ def _stretch_increment(pos: np.ndarray, vel: np.ndarray, a: int, b: int, dt: flo
     dy = pos[b, 1] - pos[a, 1]
     wx = vel[b, 0] - vel[a, 0]
     wy = vel[b, 1] - vel[a, 1]
-    q = dx * dx + dy * dy
-    inv = 1.0 / math.sqrt(q)
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
     nx = dx * inv
     ny = dy * inv
     wd = wx * dx + wy * dy
@@ -55,7 +54,7 @@ def _stretch_increment(pos: np.ndarray, vel: np.ndarray, a: int, b: int, dt: flo
         return nx, ny, wd * inv * dt
     h = 0.5 * dt
     ww = wx * wx + wy * wy
-    delta = (h * h * ww - 2.0 * h * wd) / q          # |d_mid|²/|d|² − 1
+    delta = (h * h * ww - 2.0 * h * wd) * (inv * inv)  # |d_mid|²/|d|² − 1
     corr = 1.0 - 0.5 * delta + 0.375 * delta * delta
     return nx, ny, (wd - h * ww) * inv * corr * dt
 
