@@ -41,20 +41,33 @@ def build(n_clusters: float, locality: bool = True):
     return Model(mesh, rock, [Fixed("left"), Traction("right", (1e6, 0.0))])
 
 
+def _best_rate(step, n_clusters: int, seconds: float, repeats: int = 3) -> float:
+    """Best of ``repeats`` timed runs of about ``seconds`` each (the machine is shared)."""
+    step(5)                                       # compile / warm caches
+    n = 5
+    while True:                                   # find a step count that takes ``seconds``
+        t = time.perf_counter()
+        step(n)
+        el = time.perf_counter() - t
+        if el > 0.3 * seconds:
+            break
+        n *= 4
+    n = max(1, int(n * seconds / el))
+    best = 0.0
+    for _ in range(repeats):
+        t = time.perf_counter()
+        step(n)
+        best = max(best, n_clusters * n / (time.perf_counter() - t))
+    return best
+
+
 def rate_mdem(sim: Simulation, seconds: float) -> float:
-    """Cluster-steps per second of the bare step (no energy tracking)."""
+    """Cluster-steps per second of the bare step (local damping, no energy tracking)."""
     inv_m = 1.0 / sim.mass
     d = Damping(local=0.7)
     dt = sim.stage_dt(d)
-    sim._advance(5, dt, inv_m, d, 0.0, False, 0.0, False)       # compile / warm caches
-    n = 5
-    while True:
-        t = time.perf_counter()
-        sim._advance(n, dt, inv_m, d, 0.0, False, 0.0, False)
-        el = time.perf_counter() - t
-        if el > seconds:
-            return sim.n_clusters * n / el
-        n = int(n * max(2.0, 1.2 * seconds / max(el, 1e-6)))
+    return _best_rate(lambda n: sim._advance(n, dt, inv_m, d, 0.0, False, 0.0, False),
+                      sim.n_clusters, seconds)
 
 
 def rate_petsc(model: Model, seconds: float) -> tuple[float, float]:
@@ -64,21 +77,13 @@ def rate_petsc(model: Model, seconds: float) -> tuple[float, float]:
     px = PetscExplicit(model)
     setup = time.perf_counter() - t0
     dt = 0.5 * px.stable_dt(50)
-    px.steps(5, dt)
-    n = 5
-    while True:
-        t = time.perf_counter()
-        px.steps(n, dt)
-        el = time.perf_counter() - t
-        if el > seconds:
-            return model.mesh.n_cells * n / el, setup
-        n = int(n * max(2.0, 1.2 * seconds / max(el, 1e-6)))
+    return _best_rate(lambda n: px.steps(n, dt), model.mesh.n_cells, seconds), setup
 
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6])
-    p.add_argument("--seconds", type=float, default=1.5)
+    p.add_argument("--seconds", type=float, default=1.0)
     p.add_argument("--no-petsc", action="store_true")
     p.add_argument("--out", default=str(ROOT / "results" / "bench_engine.json"))
     a = p.parse_args(argv)
