@@ -362,8 +362,8 @@ class Simulation:
     def relax(self, tol: float = 1e-6, *, max_steps: int = 1_000_000,
               damping: Damping | None = None, mass_scaling: bool = True, check_every: int = 50,
               record_every: int | None = None, gauges: dict[str, str] | None = None,
-              progress: bool | Callable[[dict], None] = False, name: str = "relax"
-              ) -> StageResult:
+              progress: bool | Callable[[dict], None] = False, name: str = "relax",
+              on_record: Callable[["Simulation"], None] | None = None) -> StageResult:
         """Static stage: full loads, damped stepping until the unbalanced-force ratio < ``tol``.
 
         Args:
@@ -378,6 +378,8 @@ class Simulation:
             gauges: label -> group name of extra displacement gauges (point groups are
                 always recorded).
             progress: True prints a line every few seconds; a callable gets a dict.
+            on_record: called with the simulation at every history row (e.g. to write an
+                XDMF frame; ``self.step`` serves as pseudo-time).
 
         Returns:
             StageResult with the history.
@@ -421,6 +423,8 @@ class Simulation:
             if since_record >= record_every or converged:
                 self._record(rows, 1.0, mass, gauge_nodes, {"damping_c": c_visc})
                 since_record = 0
+                if on_record is not None:
+                    on_record(self)
             now = _time.perf_counter()
             if progress and (now - t_print > 5.0 or converged):
                 info = {"stage": name, "step": steps, "ratio": ratio, "tol": tol,

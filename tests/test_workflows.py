@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
 import pytest
 
 from mdemfx import cli
+
+from conftest import ROOT
 
 
 def test_cli_lists_workflows():
@@ -46,7 +49,7 @@ def test_fem_equivalence_figures(fem_equivalence):
 
 def test_fem_equivalence_outputs(fem_equivalence):
     _, out, s = fem_equivalence
-    for name in ("summary.json", "mdem.xdmf", "mdem.h5", "fem.xdmf", "fem.h5",
+    for name in ("summary.json", "mdem.xdmf", "mdem.h5", "fem.xdmf", "fem.h5", "mdem_relax.xdmf",
                  "history_relax-small-strain.csv", "convergence.png",
                  "displacement_difference.png", "stress_yy_mdem.png"):
         assert (out / name).is_file() and (out / name).stat().st_size > 100, name
@@ -54,3 +57,21 @@ def test_fem_equivalence_outputs(fem_equivalence):
     assert "unbalanced_ratio" in header and "reaction_bottom_y" in header
     # No temporary or half-written files left behind.
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.skipif(shutil.which("pvbatch") is None, reason="ParaView (pvbatch) not installed")
+def test_paraview_opens_the_outputs(fem_equivalence):
+    """ParaView, the users' client, reads every XDMF file of the workflow."""
+    _, out, s = fem_equivalence
+    for name, arrays in (("mdem_relax.xdmf", ("displacement", "stress_xx", "state")),
+                         ("mdem.xdmf", ("internal_force", "strain_xy")),
+                         ("fem.xdmf", ("displacement", "stress_yy"))):
+        r = subprocess.run(["xvfb-run", "-a", "pvbatch", str(ROOT / "tests" / "paraview_open.py"),
+                            str(out / name), "--json", str(out / f"{name}.json")],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+        report = json.loads((out / f"{name}.json").read_text())
+        text = json.dumps(report)
+        assert str(s["n_clusters"]) in text
+        for a in arrays:
+            assert a in text, (name, a)

@@ -27,7 +27,9 @@ It reports:
    single orthotropic material): both codes reproduce the linear field and the uniform stress.
 
 Run: ``mdemfx run fem_equivalence [--quick] [--out DIR]``. Results: ``summary.json``, CSV
-histories, PNG figures and XDMF files (MDEM fields, FEM fields) in the results folder.
+histories, PNG figures and XDMF files in the results folder: ``mdem.xdmf`` (the small-strain MDEM
+equilibrium), ``mdem_relax.xdmf`` (the co-rotational relaxation as a time series, pseudo-time =
+step) and ``fem.xdmf`` (the dolfinx fields on the same mesh).
 """
 from __future__ import annotations
 
@@ -133,9 +135,22 @@ def run(out: str | Path = "results/fem_equivalence", quick: bool = False, plane:
     d_small, ds_small = rel(u_small, u_fem), rel(s_small, s_fem)
     _log(f"small strain: {small.steps} steps, displacement {d_small:.3e}, stress {ds_small:.3e}")
 
-    # 3. Co-rotational relaxation.
+    # 3. Co-rotational relaxation, written as an XDMF time series (pseudo-time = step).
     sim_co = Simulation(model)
-    corot = sim_co.relax(tol=tol, progress=progress, name="relax-corotational")
+    state = np.zeros(mesh.n_cells, dtype=np.int32)   # 0 = elastic for every cluster
+
+    def frame(s: Simulation, xs) -> None:
+        xs.write(float(s.step), {
+            "displacement": s.displacement(), "velocity": s.vel,
+            "internal_force": s.internal_forces(), "reaction": s.reactions()},
+            {"stress": s.cluster_stress(), "strain": s.cluster_strain(), "state": state,
+             "material": model.cell_material})
+
+    with io.XdmfSeries(res_dir / "mdem_relax.xdmf", mesh.points, mesh.triangles) as xs:
+        frame(sim_co, xs)
+        corot = sim_co.relax(tol=tol, progress=progress, name="relax-corotational",
+                             record_every=1000,
+                             on_record=lambda s: frame(s, xs))
     d_co, ds_co = rel(sim_co.displacement(), u_fem), rel(sim_co.cluster_stress(), s_fem)
     strain_scale = float(np.abs(sol.strain).max())
     _log(f"co-rotational: {corot.steps} steps, displacement {d_co:.3e}, stress {ds_co:.3e} "
@@ -197,14 +212,11 @@ def run(out: str | Path = "results/fem_equivalence", quick: bool = False, plane:
                           scale=200.0, title="MDEM sigma'_yy, displacement x200")
     except RuntimeError as exc:  # no OpenGL here: the matplotlib picture stands
         _log(f"pyvista picture skipped: {exc}")
-    state = np.zeros(mesh.n_cells, dtype=np.int32)   # 0 = elastic for every cluster
-    with io.XdmfSeries(res_dir / "mdem.xdmf", mesh.points, mesh.triangles) as xs:
-        for label, s in (("small-strain", sim), ("corotational", sim_co)):
-            xs.write(float(len(xs.times)), {
-                "displacement": s.displacement(), "velocity": s.vel,
-                "internal_force": s.internal_forces(), "reaction": s.reactions()},
-                {"stress": s.cluster_stress(), "strain": s.cluster_strain(), "state": state,
-                 "material": model.cell_material})
+    io.write_xdmf_static(res_dir / "mdem.xdmf", mesh.points, mesh.triangles,
+                         {"displacement": u_small, "velocity": sim.vel,
+                          "internal_force": sim.internal_forces(), "reaction": sim.reactions()},
+                         {"stress": s_small, "strain": sim.cluster_strain(), "state": state,
+                          "material": model.cell_material})
     io.write_xdmf_static(res_dir / "fem.xdmf", mesh.points, mesh.triangles,
                          {"displacement": u_fem, "reaction": sol.reaction},
                          {"stress": s_fem, "strain": sol.strain, "total_stress": sol.total_stress})
