@@ -18,7 +18,8 @@ import numba
 import numpy as np
 
 from . import clusters
-from .kernels.forces import cluster_pass, gather, strain_energy
+from .discontinuities import Joints, build_joints
+from .kernels.forces import cluster_pass, gather, joint_pass, strain_energy
 from .kernels.integrate import run_steps
 from .errors import EngineError, InputError
 from .model import Model
@@ -95,28 +96,52 @@ class Simulation:
         mesh = model.mesh
         t = model.thickness
         self.geom = clusters.geometry(mesh.points, mesh.triangles)
-        self.K = clusters.kbar(self.geom, model.cell_C(), t)
-        self.K6 = np.ascontiguousarray(np.stack(
-            [self.K[:, 0, 0], self.K[:, 1, 1], self.K[:, 2, 2],
-             self.K[:, 0, 1], self.K[:, 1, 2], self.K[:, 0, 2]], axis=1))
+        K = clusters.kbar(self.geom, model.cell_C(), t)
         self.tri = np.ascontiguousarray(mesh.triangles, dtype=np.int32)
         n, nc = mesh.n_points, mesh.n_cells
         self.X0 = np.ascontiguousarray(mesh.points, dtype=np.float64)
         self.pos = self.X0.copy()
         self.vel = np.zeros((n, 2))
+        # Contact forces carry the initial stress: f = t A M⁻ᵀ σ₀ (MDEM.md §3).
+        f = clusters.forces_from_stress(self.geom, model.initial_stress(), t)
+        lam_e = clusters.max_eigenvalue(self.geom, K)
+        # Pre-existing discontinuities: failed contacts become smooth joints (MDEM.md §6).
+        self.joints = Joints.empty()
+        if model.discontinuities:
+            Ke = clusters.element_stiffness(self.geom, K)
+            diag = np.einsum("cii->ci", Ke).reshape(nc, 3, 2).mean(axis=2)
+            node_k = np.bincount(self.tri.ravel(), diag.ravel(), minlength=n)
+            self.joints, K, f = build_joints(mesh, model.discontinuities, K, f, self.geom,
+                                             node_k)
+            band = np.unique(self.joints.cluster[self.joints.cluster >= 0])
+            # A band cluster keeps one diagonal stiffness k: its λmax is 2k.
+            lam_e[band] = np.maximum(lam_e[band], 2.0 * K[band].diagonal(axis1=1, axis2=2).max(1))
+        self.K = K
+        self.f = np.ascontiguousarray(f)
+        self.K6 = np.ascontiguousarray(np.stack(
+            [K[:, 0, 0], K[:, 1, 1], K[:, 2, 2], K[:, 0, 1], K[:, 1, 2], K[:, 0, 2]], axis=1))
+        self.lam_e = lam_e
         # Lumped masses m_i = Σ ρ A t / 3 (MDEM.md §3).
         m_e = model.cell_density() * self.geom.area * t / 3.0
         self.mass = np.bincount(self.tri.ravel(), np.repeat(m_e, 3), minlength=n)
-        # Irons' bound: λmax(M⁻¹K) ≤ max_e λmax(K_e)/m_e, so dt = safety · 2/√(that).
-        self.lam_e = clusters.max_eigenvalue(self.geom, self.K)
-        self.dt_crit = 2.0 / math.sqrt(float(np.max(self.lam_e / m_e)))
+        # Irons' bound: λmax(M⁻¹K) ≤ max_e λmax(K_e)/m_e; joints add (Weyl) at most
+        # max_i Σ_joints 2 max(k_n, k_s) / m_i (Gershgorin on the joint springs alone).
+        lam = float(np.max(self.lam_e / m_e))
+        J = self.joints
+        self._joint_lam = np.zeros(n)
+        if J.n:
+            kj = 2.0 * np.maximum(J.kn, J.ks)
+            self._joint_lam = np.bincount(J.a, kj, minlength=n) + np.bincount(J.b, kj, minlength=n)
+            lam += float(np.max(self._joint_lam / self.mass))
+        self.dt_crit = 2.0 / math.sqrt(lam)
         self.dt = self.safety * self.dt_crit
-        # CSR particle -> rows 3c+j of the cluster force array, in cluster order.
-        flat = self.tri.ravel()
-        order = np.argsort(flat, kind="stable")
+        # CSR particle -> rows of the force array: 3c+j for cluster c's vertex j, then
+        # 3nc + 2k (+1) for joint k's particle a (b).
+        owners = np.concatenate([self.tri.ravel(), np.stack([J.a, J.b], axis=1).ravel()])
+        order = np.argsort(owners, kind="stable")
         self.csr_idx = order.astype(np.int32)
         self.csr_ptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(flat, minlength=n), out=self.csr_ptr[1:])
+        np.cumsum(np.bincount(owners, minlength=n), out=self.csr_ptr[1:])
         # Loads and kinematic conditions on the few particles that have them.
         self.fext_full = model.nodal_forces(self.geom)
         cons = model.constraints()
@@ -136,9 +161,7 @@ class Simulation:
         self.bc_value[pos_in_aux] = cons.value
         self.bc_ramp[pos_in_aux] = cons.ramp
         self.fres = np.zeros((k, 2))
-        # Contact forces carry the initial stress: f = t A M⁻ᵀ σ₀ (MDEM.md §3).
-        self.f = clusters.forces_from_stress(self.geom, model.initial_stress(), t)
-        self.fc = np.zeros((3 * nc, 2))
+        self.fc = np.zeros((3 * nc + 2 * J.n, 2))
         self.bad = np.full(nc, -1, dtype=np.int64)
         self._flag = np.zeros(1, dtype=np.int64)
         self.work = np.zeros((n, 2))
@@ -161,9 +184,13 @@ class Simulation:
         return self.X0 if self.small_strain else self.pos
 
     def _refresh_forces(self) -> None:
-        """Recompute the cluster forces on particles from ``f`` at the current positions."""
+        """Recompute the cluster and joint forces on particles at the current positions."""
         cluster_pass(self._dirpos(), self.vel, self.tri, self.K6, self.f, 0.0, self.fc,
                      self.bad, self.step, self._flag, not self.small_strain)
+        if self.joints.n:
+            J = self.joints
+            joint_pass(self.pos, self.vel, self.X0, J.a, J.b, J.normal, J.kn, J.ks, J.mu, J.fn0,
+                       J.fn, J.fs, J.slip, J.state, 0.0, self.fc, 3 * self.n_clusters)
 
     def set_state(self, displacement: np.ndarray, stress: np.ndarray | None = None,
                   velocity: np.ndarray | None = None, load_factor: float = 1.0) -> None:
@@ -196,8 +223,23 @@ class Simulation:
         return self.pos - self.X0
 
     def cluster_stress(self) -> np.ndarray:
-        """(nc, 3) effective cluster stress ``σ' = Mᵀ f_n / (A t)`` (Eq. 2) [Pa]."""
-        return clusters.stress_from_forces(self.geom, self.f, self.model.thickness)
+        """(nc, 3) effective cluster stress ``σ' = Mᵀ f_n / (A t)`` (Eq. 2) [Pa].
+
+        A band cluster adds its failed contacts, ``sym(F ⊗ d) / (A t)`` with ``F`` the joint
+        force and ``d`` the branch (the general Love–Weber sum of which Eq. 2 is the normal
+        case)."""
+        s = clusters.stress_from_forces(self.geom, self.f, self.model.thickness)
+        J = self.joints
+        band = J.cluster >= 0
+        if band.any():
+            F = J.force_vectors()[band]
+            d = self.X0[J.b[band]] - self.X0[J.a[band]]
+            c = J.cluster[band]
+            w = 1.0 / (self.geom.area[c] * self.model.thickness)
+            np.add.at(s, (c, 0), w * F[:, 0] * d[:, 0])
+            np.add.at(s, (c, 1), w * F[:, 1] * d[:, 1])
+            np.add.at(s, (c, 2), w * 0.5 * (F[:, 0] * d[:, 1] + F[:, 1] * d[:, 0]))
+        return s
 
     def cluster_total_stress(self) -> np.ndarray:
         """(nc, 3) total stress ``σ' − α Δp I`` [Pa]."""
@@ -266,7 +308,11 @@ class Simulation:
         """Σ ½ f_nᵀ K̄⁻¹ f_n over all clusters [J] (includes the energy of an initial stress)."""
         out = np.empty(self.n_clusters)
         strain_energy(self.K6, self.f, out)
-        return float(out.sum())
+        J = self.joints
+        ej = 0.0
+        if J.n:
+            ej = 0.5 * float(np.sum(J.fn ** 2 / J.kn + J.fs ** 2 / J.ks))
+        return float(out.sum()) + ej
 
     # -- stepping -----------------------------------------------------------------------------
     def _advance(self, nsteps: int, dt: float, inv_mass: np.ndarray, damping: Damping, c_visc: float,
@@ -276,7 +322,7 @@ class Simulation:
                          self.csr_ptr, self.csr_idx, self.aux, self.aux_fext, self.bc_mode,
                          self.bc_value, self.bc_ramp, self.fres, float(load_ramp), bool(static),
                          float(damping.local), float(c_visc), bool(track), self.work, self.bad,
-                         self._flag)
+                         self._flag, *self._joint_args())
         self.step += done
         self.time += done * dt
         if done < nsteps or self._flag[0]:
@@ -297,6 +343,10 @@ class Simulation:
         (which can raise the force of the highest mode to (1+α)|F|)."""
         return self.dt / math.sqrt(1.0 + damping.local)
 
+    def _joint_args(self) -> tuple:
+        J = self.joints
+        return (J.a, J.b, J.normal, J.kn, J.ks, J.mu, J.fn0, J.fn, J.fs, J.slip, J.state)
+
     def _raise_bad(self) -> None:
         hit = np.flatnonzero(self.bad >= 0)
         c = int(hit[np.argmin(self.bad[hit])])
@@ -312,6 +362,8 @@ class Simulation:
         can raise the force of the highest mode to (1+α)|F|, hence the factor."""
         m_e = self.lam_e * (1.0 + alpha) / (4.0 * self.safety ** 2)
         m = np.bincount(self.tri.ravel(), np.repeat(m_e, 3), minlength=self.n_particles)
+        # A joint spring is an element too: λmax = 2 max(k_n, k_s) for unit masses.
+        m += self._joint_lam * (1.0 + alpha) / (4.0 * self.safety ** 2)
         return 1.0 / m
 
     def _record(self, rows: dict, lam: float, mass: np.ndarray, gauges: dict[str, np.ndarray],

@@ -133,11 +133,14 @@ class Model:
             every triangle.
         conditions: boundary conditions and loads (classes of this module).
         thickness: out-of-plane thickness t [m].
+        discontinuities: pre-existing cracks, joints and faults
+            (:class:`mdemfx.discontinuities.Crack`).
     """
     mesh: Mesh
     materials: Material | dict[str, Material]
     conditions: list = field(default_factory=list)
     thickness: float = 1.0
+    discontinuities: list = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.thickness = _positive("thickness", self.thickness)
@@ -148,6 +151,14 @@ class Model:
                                  f"{[t.__name__ for t in kinds]}")
             self._check_condition(c)
         self._cell_material = self._assign_materials()
+        from .discontinuities import Crack
+
+        for k, d in enumerate(self.discontinuities):
+            if not isinstance(d, Crack):
+                raise InputError(f"discontinuity {k} is a {type(d).__name__}, not a Crack")
+            self.mesh.group(d.group, dims=(1,))
+            if d.other_face is not None:
+                self.mesh.group(d.other_face, dims=(1,))
 
     # -- validation ---------------------------------------------------------------------------
     def _check_condition(self, c: Condition) -> None:

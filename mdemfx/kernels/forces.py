@@ -18,7 +18,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .laws import elastic_cluster_increment
+from .laws import elastic_cluster_increment, smooth_joint
 
 
 @nb.njit(inline="always", cache=True, error_model="numpy")
@@ -144,6 +144,17 @@ def strain_energy(K6: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
         a01 = K6[c, 3]
         a12 = K6[c, 4]
         a02 = K6[c, 5]
+        if a01 == 0.0 and a12 == 0.0 and a02 == 0.0:
+            # A failed (band) cluster: uncoupled contacts, some without stiffness.
+            e = 0.0
+            if a00 > 0.0:
+                e += f[c, 0] * f[c, 0] / a00
+            if a11 > 0.0:
+                e += f[c, 1] * f[c, 1] / a11
+            if a22 > 0.0:
+                e += f[c, 2] * f[c, 2] / a22
+            out[c] = 0.5 * e
+            continue
         l00 = math.sqrt(a00)
         l10 = a01 / l00
         l20 = a02 / l00
@@ -154,3 +165,49 @@ def strain_energy(K6: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
         y1 = (f[c, 1] - l10 * y0) / l11
         y2 = (f[c, 2] - l20 * y0 - l21 * y1) / l22
         out[c] = 0.5 * (y0 * y0 + y1 * y1 + y2 * y2)
+
+
+@nb.njit(parallel=True, cache=True, error_model="numpy")
+def joint_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, ja: np.ndarray,
+               jb: np.ndarray, jn: np.ndarray, kn: np.ndarray, ks: np.ndarray, mu: np.ndarray,
+               fn0: np.ndarray, fn: np.ndarray, fs: np.ndarray, slip: np.ndarray,
+               state: np.ndarray, dt: float, fc: np.ndarray, row0: int) -> None:
+    """Failed (smooth-joint) contacts: forces from :func:`.laws.smooth_joint`.
+
+    Joint ``k`` joins particles ``a = ja[k]`` and ``b = jb[k]`` across a joint plane of unit
+    normal ``jn[k]`` (oriented from a's side to b's side; tangent ``t = (−n_y, n_x)``). The
+    opening is ``u_n = ((x_b − x_a) − (X_b − X_a))·n`` and the shear increment
+    ``du_s = (v_b − v_a)·t dt``; the orientation stays that of the reference geometry (small
+    rotations). The joint force ``F = f_n n + f_s t`` acts as ``+F`` on ``a`` and ``−F`` on
+    ``b`` (like a contact: tension pulls the two particles together), in rows ``row0 + 2k``
+    and ``row0 + 2k + 1`` of ``fc``.
+
+    Args:
+        pos, vel, X0: (n, 2) particle state and reference positions.
+        ja, jb: (nj,) int32 particles; jn: (nj, 2) joint normals.
+        kn, ks, mu: (nj,) stiffnesses [N/m] and friction coefficients.
+        fn0: (nj,) normal force at failure [N]; fn, fs, slip, state: (nj,) updated in place.
+        dt: time step [s] (0 re-evaluates without a shear increment).
+        fc: the cluster/joint force rows; row0: first joint row (3 nc).
+    """
+    nj = ja.shape[0]
+    for k in nb.prange(nj):
+        a = ja[k]
+        b = jb[k]
+        nx = jn[k, 0]
+        ny = jn[k, 1]
+        un = ((pos[b, 0] - pos[a, 0]) - (X0[b, 0] - X0[a, 0])) * nx \
+            + ((pos[b, 1] - pos[a, 1]) - (X0[b, 1] - X0[a, 1])) * ny
+        dus = ((vel[b, 0] - vel[a, 0]) * (-ny) + (vel[b, 1] - vel[a, 1]) * nx) * dt
+        f_n, f_s, ds, st = smooth_joint(un, fn0[k], fs[k], dus, kn[k], ks[k], mu[k])
+        fn[k] = f_n
+        fs[k] = f_s
+        slip[k] += ds
+        state[k] = st
+        Fx = f_n * nx - f_s * ny
+        Fy = f_n * ny + f_s * nx
+        r = row0 + 2 * k
+        fc[r, 0] = Fx
+        fc[r, 1] = Fy
+        fc[r + 1, 0] = -Fx
+        fc[r + 1, 1] = -Fy

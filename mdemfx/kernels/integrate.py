@@ -10,14 +10,15 @@ the short path; the others index the small ``aux`` arrays:
 
 Cycle of one step (velocities at half steps, MDEM.md §3): the particle pass turns the cluster
 forces ``fc`` of ``xⁿ`` into ``vⁿ⁺½`` and ``xⁿ⁺¹``; the cluster pass then updates the contact forces
-with ``du = Δv·n dt`` and writes the ``fc`` of ``xⁿ⁺¹``. After every step ``fc`` matches the state.
+with ``du = Δv·n dt`` and writes the ``fc`` of ``xⁿ⁺¹``, and the joint pass (failed contacts) its
+own rows after them. After every step ``fc`` matches the state.
 """
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
 
-from .forces import cluster_pass, gather_one
+from .forces import cluster_pass, gather_one, joint_pass
 from .laws import central_difference_velocity, local_damping_force, ramp
 
 
@@ -91,7 +92,9 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
               aux: np.ndarray, fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
               bc_ramp: np.ndarray, fres: np.ndarray, load_ramp: float, static: bool,
               alpha: float, c_visc: float, track: bool, work: np.ndarray, bad: np.ndarray,
-              flag: np.ndarray) -> int:
+              flag: np.ndarray, ja: np.ndarray, jb: np.ndarray, jn: np.ndarray,
+              jkn: np.ndarray, jks: np.ndarray, jmu: np.ndarray, jfn0: np.ndarray,
+              jfn: np.ndarray, jfs: np.ndarray, jslip: np.ndarray, jstate: np.ndarray) -> int:
     """Run ``nsteps`` steps of the cycle (particle pass, then cluster pass).
 
     Args:
@@ -100,6 +103,7 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
         load_ramp: ramp time [s] of the external forces.
         static: full loads and kinematic values at once (λ = 1, ramps done), as a static
             stage needs.
+        ja..jstate: the failed (joint) contacts, see :func:`.forces.joint_pass`.
         Others: see :func:`particle_pass` and :func:`.forces.cluster_pass`.
 
     Returns:
@@ -118,6 +122,9 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
         dirpos = X0 if dirpos_is_ref else pos
         cluster_pass(dirpos, vel, tri, K6, f, dt, fc, bad, step0 + s + 1, flag,
                      not dirpos_is_ref)
+        if ja.shape[0] > 0:
+            joint_pass(pos, vel, X0, ja, jb, jn, jkn, jks, jmu, jfn0, jfn, jfs, jslip, jstate,
+                       dt, fc, 3 * tri.shape[0])
         if flag[0] != 0:
             return s + 1
     return nsteps

@@ -53,3 +53,43 @@ def central_difference_velocity(v_old: float, force: float, inv_mass: float, c_v
     """
     h = 0.5 * c_visc * dt
     return ((1.0 - h) * v_old + dt * force * inv_mass) / (1.0 + h)
+
+
+#: Joint contact states (failed contacts, MDEM.md §5-6).
+JOINT_STICK = 0
+JOINT_SLIDING = 1
+JOINT_OPEN = 2
+
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def smooth_joint(un: float, fn0: float, fs_old: float, dus: float, kn: float, ks: float,
+                 mu: float) -> tuple[float, float, float, int]:
+    """Failed-contact (smooth-joint) law: compression only, Coulomb friction, no tension.
+
+    Normal: ``f_n = f_n0 + k_n u_n`` (tension positive, ``u_n`` the opening across the joint
+    since the contact failed); ``f_n > 0`` means the faces separate: the contact is open and
+    carries nothing. Shear: ``f_s = f_s,old + k_s du_s`` (incremental, so slip is path
+    dependent) limited to ``μ |f_n|``; the excess is plastic slip.
+
+    Args:
+        un: normal opening [m] (positive opens).
+        fn0: normal force when the contact failed [N].
+        fs_old: shear force of the previous step [N].
+        dus: shear displacement increment along the joint tangent [m].
+        kn, ks: normal and shear stiffness [N/m].
+        mu: friction coefficient.
+
+    Returns:
+        (f_n, f_s, slip increment [m], state) with state JOINT_STICK, JOINT_SLIDING or
+        JOINT_OPEN.
+    """
+    fn = fn0 + kn * un
+    if fn >= 0.0:
+        return 0.0, 0.0, 0.0, JOINT_OPEN
+    fs = fs_old + ks * dus
+    limit = -mu * fn
+    if abs(fs) > limit:
+        excess = abs(fs) - limit
+        fs = limit if fs > 0.0 else -limit
+        return fn, fs, excess / ks, JOINT_SLIDING
+    return fn, fs, 0.0, JOINT_STICK

@@ -1,0 +1,172 @@
+"""Stress intensity factors from the forces of the clusters ahead of a tip (Eqs. 9–14).
+
+In the tip frame (x ahead of the tip along the crack, y normal to it, ``y = x`` turned +90°),
+``σ_yy = K_I/√(2πx)`` and ``τ_xy = K_II/√(2πx)`` (Eqs. 9–10), so the forces carried across the
+ligament ``[0, x_c]`` ahead of the tip are ``F_y = K_I √(2x_c/π)`` and ``F_x = K_II √(2x_c/π)``
+(Eqs. 11–12). From the clusters crossed by the ligament (each carrying its Love–Weber stress,
+here: summed over the contacts that cross the ligament, which is exact by equilibrium)
+``K*(x_c) = √(π/(2x_c)) Σ F_i`` (Eqs. 13–14); a straight
+line fitted to ``K*(x_c)`` and extrapolated to ``x_c = 0`` gives K (de Morais 2007). For a
+Griffith crack the exact ``K*_I(x_c) = σ√(πa) √(1 + x_c/(2a))`` is nearly linear for
+``x_c ≪ a``, which is why the extrapolation works; the clusters right at the tip carry the
+discretisation error of the singularity and are left out of the fit.
+
+Forces are per unit thickness here (stress × length); everything is in the tension-positive
+convention (K_I > 0 opens the crack).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..discontinuities import boundary_nodes, curve_chains
+from ..errors import InputError
+from ..mesh import Mesh
+
+__all__ = ["Tip", "TipSIF", "crack_tips", "ligament_forces", "sif_from_forces"]
+
+
+@dataclass(frozen=True)
+class Tip:
+    """A crack tip: node, position [m], unit direction ahead of the tip, the crack's group."""
+    node: int
+    position: np.ndarray
+    direction: np.ndarray
+    group: str
+
+
+@dataclass
+class TipSIF:
+    """K_I, K_II at a tip from contact forces, with the data behind them.
+
+    Attributes:
+        K_I, K_II: extrapolated stress intensity factors [Pa√m].
+        x_c: (m,) ligament lengths at which K* was evaluated [m] (cluster exits).
+        KI_star, KII_star: (m,) K*(x_c) of Eqs. 13–14 [Pa√m].
+        fit_range: (x_min, x_max) [m] of the linear fit.
+        n_fit: points in the fit.
+        slope_I, slope_II: slopes of the fits [Pa√m/m].
+        r2_I, r2_II: coefficients of determination of the fits.
+        rms_I, rms_II: rms residual of the fits [Pa√m].
+    """
+    K_I: float
+    K_II: float
+    x_c: np.ndarray
+    KI_star: np.ndarray
+    KII_star: np.ndarray
+    fit_range: tuple[float, float]
+    n_fit: int
+    slope_I: float
+    slope_II: float
+    r2_I: float
+    r2_II: float
+    rms_I: float
+    rms_II: float
+
+
+def crack_tips(mesh: Mesh, group: str) -> list[Tip]:
+    """The tips of a crack curve: its chain ends that are not on the outer boundary."""
+    edges = mesh.edges[mesh.group(group, dims=(1,)).name]
+    on_b = np.zeros(mesh.n_points, bool)
+    on_b[boundary_nodes(mesh)] = True
+    tips = []
+    for chain in curve_chains(edges, group):
+        if chain.size > 2 and chain[0] == chain[-1]:
+            continue
+        for end, prev in ((chain[0], chain[1]), (chain[-1], chain[-2])):
+            if on_b[end]:
+                continue
+            d = mesh.points[end] - mesh.points[prev]
+            tips.append(Tip(int(end), mesh.points[end].copy(), d / np.linalg.norm(d), group))
+    return tips
+
+
+def ligament_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip, length: float,
+                    thickness: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Forces carried across the ligament ahead of a tip, from the cluster (contact) forces.
+
+    The clusters are split by the sign of their centroid's tip-frame y. The particles shared by
+    the two sets ahead of the tip lie along the ligament (within an element of it);
+    the force the +y clusters exert on them (the sum of their contact forces on those
+    particles) is exactly the force carried across the ligament there, by equilibrium, with no
+    averaging of stresses (Eqs. 11–12 from contact forces). A particle stands for the stretch of
+    ligament half-way to its neighbours, so the cumulative force up to particle k is the force
+    over ``[0, x_c]`` with ``x_c`` half-way to particle k+1.
+
+    Args:
+        cluster_forces: (3 nc, 2) force of cluster c on its local vertex j in row 3c + j [N]
+            (:attr:`mdemfx.engine.Simulation.fc`, tension pulls the vertices together).
+        tip: the tip.
+        length: ligament length to follow [m].
+        thickness: t [m]; forces are returned per unit thickness.
+
+    Returns:
+        x_c (m,) [m]; cumulative ``Σ F_y`` and ``Σ F_x`` (m,) [N/m] in the tip frame (force of
+        the +y side on the ligament particles).
+    """
+    x = tip.direction
+    y = np.array([-x[1], x[0]])
+    rel = mesh.points - tip.position
+    xp = rel @ x
+    yp = rel @ y
+    tri = mesh.triangles
+    cy = yp[tri].mean(axis=1)
+    upper = cy > 0
+    n = mesh.n_points
+    in_up = np.zeros(n, bool)
+    in_lo = np.zeros(n, bool)
+    in_up[tri[upper]] = True
+    in_lo[tri[~upper]] = True
+    line = np.flatnonzero(in_up & in_lo & (xp >= -1e-12 * length) & (xp <= length))
+    if line.size < 2:
+        raise InputError(f"no particles along the ligament ahead of the tip at "
+                         f"{tip.position.tolist()}")
+    upper &= np.isin(tri, line).any(axis=1)
+    # Force of the +y clusters on each ligament particle.
+    F = np.zeros((n, 2))
+    rows = (3 * np.flatnonzero(upper)[:, None] + np.arange(3)).ravel()
+    np.add.at(F, tri[upper].ravel(), cluster_forces[rows])
+    order = np.argsort(xp[line], kind="stable")
+    line = line[order]
+    xs = xp[line]
+    x_c = np.r_[0.5 * (xs[:-1] + xs[1:]), xs[-1]]
+    Fy = np.cumsum(F[line] @ y) / thickness
+    Fx = np.cumsum(F[line] @ x) / thickness
+    return x_c[:-1], Fy[:-1], Fx[:-1]
+
+
+def _line_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:
+    A = np.stack([np.ones_like(x), x], axis=1)
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    res = y - A @ coef
+    ss = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss if ss > 0 else 1.0
+    return float(coef[0]), float(coef[1]), r2, float(np.sqrt(np.mean(res ** 2)))
+
+
+def sif_from_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip,
+                    fit_range: tuple[float, float], thickness: float = 1.0) -> TipSIF:
+    """K_I and K_II at a tip from the contact forces ahead of it (Eqs. 13–14, linear fit).
+
+    Args:
+        cluster_forces: (3 nc, 2) cluster forces on their vertices (``Simulation.fc``).
+        tip: the tip (:func:`crack_tips`).
+        fit_range: (x_min, x_max) [m]: the ligament lengths used in the fit; x_min skips the
+            particles at the tip, where the singularity is not resolved.
+        thickness: see :func:`ligament_forces`.
+    """
+    x0, x1 = map(float, fit_range)
+    if not (0 < x0 < x1):
+        raise InputError(f"fit_range must satisfy 0 < x_min < x_max, got {fit_range}")
+    xc, Fy, Fx = ligament_forces(mesh, cluster_forces, tip, x1 * 1.2, thickness)
+    KI_star = np.sqrt(np.pi / (2 * xc)) * Fy
+    KII_star = np.sqrt(np.pi / (2 * xc)) * Fx
+    sel = (xc >= x0) & (xc <= x1 * 1.0001)
+    if sel.sum() < 3:
+        raise InputError(f"only {int(sel.sum())} cluster exits in the fit range {fit_range}; "
+                         "widen it or refine the mesh ahead of the tip")
+    KI, mI, r2I, rmsI = _line_fit(xc[sel], KI_star[sel])
+    KII, mII, r2II, rmsII = _line_fit(xc[sel], KII_star[sel])
+    return TipSIF(KI, KII, xc, KI_star, KII_star, (x0, x1), int(sel.sum()), mI, mII, r2I, r2II,
+                  rmsI, rmsII)
