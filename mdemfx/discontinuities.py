@@ -3,11 +3,12 @@
 Two representations, both turned into failed (smooth-joint) contacts for the engine:
 
 * ``"band"`` (the paper's): the curve is embedded in the mesh. The clusters on one side of it
-  that touch its interior nodes form a band one cluster thick; in each, the two contacts with
-  exactly one end on the curve fail and become smooth joints oriented with the curve (normal
-  force in compression only, Coulomb friction, nothing in tension); the third contact stays
-  intact with its own normal stiffness, its couplings removed. Tips (curve ends inside the body)
-  keep their contacts, so the faces meet there.
+  that touch its interior nodes form a band one cluster thick; in each, the two contacts that
+  leave the curve (one end on its interior, the other off the curve) fail and become smooth
+  joints oriented with the curve (normal force in compression only, Coulomb friction, nothing
+  in tension); the third contact, along the curve, stays intact with its own normal stiffness,
+  its couplings removed. Tips (curve ends inside the body) keep their contacts, so the faces
+  meet there; the band cluster at a tip has one failed contact.
 * ``"slit"``: the mesh is split along the curve (gmsh's Crack plugin: twin nodes on the two
   faces, shared tips). Each pair of twin nodes is joined by a smooth joint with a penalty
   stiffness: the faces open freely and press and slide with friction when closed.
@@ -115,13 +116,18 @@ class Joints:
         return self.fn[:, None] * n + self.fs[:, None] * t
 
 
-def boundary_nodes(mesh: Mesh) -> np.ndarray:
-    """Nodes on the outer boundary (edges that belong to one triangle only)."""
+def boundary_nodes(mesh: Mesh, exclude: list[str] | tuple[str, ...] = ()) -> np.ndarray:
+    """Nodes on the boundary (edges that belong to one triangle only), leaving out the edges
+    of the curve groups in ``exclude`` (e.g. the faces of a slit)."""
+    n = mesh.n_points
     te = np.sort(mesh.triangles[:, EDGES].reshape(-1, 2), axis=1)
-    key = te[:, 0].astype(np.int64) * mesh.n_points + te[:, 1]
+    key = te[:, 0].astype(np.int64) * n + te[:, 1]
     uniq, count = np.unique(key, return_counts=True)
     b = uniq[count == 1]
-    return np.unique(np.concatenate([b // mesh.n_points, b % mesh.n_points])).astype(np.int32)
+    for name in exclude:
+        e = np.sort(mesh.edges[mesh.group(name, dims=(1,)).name], axis=1).astype(np.int64)
+        b = np.setdiff1d(b, e[:, 0] * n + e[:, 1])
+    return np.unique(np.concatenate([b // n, b % n])).astype(np.int32)
 
 
 def curve_chains(edges: np.ndarray, name: str) -> list[np.ndarray]:
@@ -194,6 +200,8 @@ def _band(mesh: Mesh, crack: Crack, K: np.ndarray, geom: ClusterGeometry):
                          "mesh along it")
     split = np.zeros(mesh.n_points, bool)
     split[list(normal_at)] = True
+    on_curve = np.zeros(mesh.n_points, bool)
+    on_curve[np.unique(edges)] = True
     tri = mesh.triangles
     touch = np.flatnonzero(split[tri].any(axis=1))
     cl, ce, cn = [], [], []
@@ -205,8 +213,12 @@ def _band(mesh: Mesh, crack: Crack, K: np.ndarray, geom: ClusterGeometry):
         other = pts[v[off]].mean(axis=0) if off.any() else pts[v].mean(axis=0)
         if np.dot(other - pts[ref], normal_at[ref]) <= 0:
             continue                           # the other side keeps its contacts
-        failed = [e for e, (i, j) in enumerate(EDGES) if on[i] != on[j]]
-        if len(failed) != 2:
+        # A contact fails where it leaves the curve: one end split, the other off the curve.
+        # Contacts along the curve (tips included) stay: they are parallel to the crack.
+        failed = [e for e, (i, j) in enumerate(EDGES)
+                  if (on[i] and not on_curve[v[j]]) or (on[j] and not on_curve[v[i]])]
+        touches_tip = bool((on_curve[v] & ~split[v]).any())
+        if len(failed) != 2 and not (touches_tip and len(failed) == 1):
             raise InputError(
                 f"crack {crack.group!r}: cluster {int(c)} (particles {v.tolist()}) would have "
                 f"{len(failed)} failed contacts, not 2; refine the mesh along the curve")

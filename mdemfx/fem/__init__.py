@@ -7,12 +7,18 @@ petsc4py and mpi4py.
 * :func:`assemble_stiffness`: the P1 stiffness in mdemfx dof order (scipy CSR), to compare with
   the MDEM ``Σ Gᵀ K̄ G``.
 * :class:`PetscExplicit`: explicit central-difference steps with PETSc, a speed reference.
+* :func:`interaction_integral` -> :class:`SIF`, :func:`domain_study`,
+  :func:`displacement_extrapolation`: stress intensity factors at a crack tip of a slit mesh.
 """
 from .elasticity import (FemSolution, assemble_load, assemble_stiffness, assemble_stiffness_petsc,
                          check_rigid_motion, eps_voigt, lu_package, solve)
 from .explicit import PetscExplicit, lumped_mass
 from .mapping import FemError, FemMesh, to_dolfinx
+from .sif import (SIF, CODEstimate, DomainStudy, displacement_extrapolation, domain_study,
+                  interaction_integral, isotropic_constants, tip_frame, williams_fields)
 
 __all__ = ["FemMesh", "FemError", "to_dolfinx", "FemSolution", "solve", "assemble_stiffness",
            "assemble_stiffness_petsc", "assemble_load", "lu_package", "check_rigid_motion",
-           "eps_voigt", "PetscExplicit", "lumped_mass"]
+           "eps_voigt", "PetscExplicit", "lumped_mass", "SIF", "DomainStudy", "CODEstimate",
+           "interaction_integral", "domain_study", "displacement_extrapolation", "tip_frame",
+           "isotropic_constants", "williams_fields"]

@@ -18,12 +18,14 @@ tip, pointing ahead of it (away from the crack), y = ẑ × d (right-handed, ``d
   The crack faces are traction free for the FE fields and for the auxiliary fields, and straight
   (``n_1 = 0``) in the domain, so no face term is needed: the domain must see only the straight
   faces behind this tip (checked: every mesh boundary edge within ``r_outer`` must lie on the ray
-  behind the tip, and there must be some, i.e. the mesh must be slit, ``slit = 1`` in
-  ``meshes/crack_plate.geo``).
+  behind the tip, they must run without a gap from the tip to beyond ``r_outer``, and there must
+  be some, i.e. the mesh must be slit, ``slit = 1`` in ``meshes/crack_plate.geo``). The slit is
+  linear: faces may overlap under compression (``K_I < 0`` then); no contact or friction
+  (MDEM.md §9's closed cracks are not covered).
 * :func:`displacement_extrapolation` (a second estimate): the crack-face displacement jumps of the
   node pairs of the slit behind the tip, ``K*(r) = (E'/8) √(2π/r) Δu`` (``Δu_y`` for K_I, ``Δu_x``
-  for K_II, ``Δu = u(+ face, y > 0) − u(− face)``), fitted by a line in ``r`` and extrapolated to
-  ``r = 0``.
+  for K_II, ``Δu = u(+ face, y > 0) − u(− face)``), fitted in ``r`` (a line, plus a ``1/r`` term
+  for the P1 deficit near the tip by default) and taken at ``r = 0``.
 
 Material: isotropic in the domain (one ``C`` for all its cells, else an error). The 2D ``C`` alone
 fixes both constants (it is the plane-strain or the plane-stress matrix): with ``λ = C₀₁`` and
@@ -38,8 +40,8 @@ the ``b`` terms above.
 
 Sign convention (shared/MDEM.md §9, Tada): ``K_I > 0`` opens the crack; ``K_II > 0`` when the
 +y face slides forward (+x) relative to the −y face. For a central crack inclined at β under remote
-tension σ_yy = σ, ``K_I = σ√(πa) cos²β`` and ``K_II = σ√(πa) sinβ cosβ`` at **both** tips (each in its
-own right-handed tip frame; the problem is symmetric under a half turn).
+tension σ_yy = σ, ``K_I = σ√(πa) cos²β`` and ``K_II = σ√(πa) sinβ cosβ`` at **both** tips (each
+in its own right-handed tip frame; the problem is symmetric under a half turn).
 
 Units: SI (Pa√m for K, J/m² = N/m for J per unit thickness). Serial, numpy only on the
 :class:`~mdemfx.fem.elasticity.FemSolution` arrays (mdemfx order).
@@ -391,6 +393,18 @@ def _check_domain(mesh: Mesh, xl: np.ndarray, r2: float, size: float) -> None:
         raise InputError("no crack faces in the integration domain: the mesh is not split along "
                          "the crack (use slit = 1 in crack_plate.geo), or the tip/direction is "
                          "wrong (the direction must point ahead of the tip, away from the crack)")
+    # The faces must run without a gap from the tip to beyond r2 (else the domain holds the
+    # other end of the crack, or a second crack on the same line).
+    iv = np.sort(xl[near, 0], axis=1)                      # [x_min, x_max] of each edge, <= 0
+    iv = iv[np.argsort(-iv[:, 1])]
+    reach = 0.0
+    for lo, hi in iv:
+        if hi < reach - tol:
+            break
+        reach = min(reach, lo)
+    if -reach < r2 * (1 - 1e-9):
+        raise InputError(f"the integration domain (r < {r2:g} m of the tip) reaches the other end "
+                         f"of the crack faces, {-reach:.6g} m behind the tip; use a smaller radius")
 
 
 def domain_study(model: Model, solution, tip, direction, radii, *, inner_ratio: float = 0.5,
@@ -414,36 +428,62 @@ def domain_study(model: Model, solution, tip, direction, radii, *, inner_ratio: 
 
 # -- displacement extrapolation -----------------------------------------------------------------
 def displacement_extrapolation(model: Model, solution, tip, direction, r_max: float, *,
-                               r_min: float = 0.0) -> CODEstimate:
+                               r_min: float | None = None, fit: str = "p1") -> CODEstimate:
     """K_I and K_II from the crack-face displacement jumps behind the tip (slit mesh).
 
     The node pairs of the slit (two nodes at the same place, on opposite faces) with
-    ``r_min < r <= r_max`` behind the tip give ``K*(r) = (E'/8) √(2π/r) Δu`` in the tip frame; a
-    least-squares line in ``r`` is extrapolated to ``r = 0``. Which node of a pair is on the +y
-    face is decided by the centroids of its triangles.
+    ``r_min <= r <= r_max`` behind the tip give ``K*(r) = (E'/8) √(2π/r) Δu`` in the tip frame
+    (``Δu = u(+y face) − u(−y face)``; which node of a pair is on the +y face is decided by the
+    centroids of its triangles), fitted by least squares and taken at ``r = 0``:
+
+    * ``fit="linear"``: ``K*(r) = K + B r``, the classic extrapolation (exact for a Griffith crack,
+      whose ``K*(r) = K √(1 − r/2a)``, to first order); with P1 elements it comes out a few per
+      cent low, because the P1 crack opening falls short near the tip.
+    * ``fit="p1"`` (default): ``K*(r) = K + B r + C/r``. The ``C/r`` term takes up that P1 deficit,
+      which behaves like ``−0.16 K h/r`` (``h`` the element size at the tip, observed for the
+      central crack on ``crack_plate.geo`` meshes); about 0.5 % error there instead of 2-4 %.
+
+    Args:
+        r_max: largest distance [m] behind the tip (well below the crack length).
+        r_min: smallest distance [m]; default: 1.5 times that of the pair nearest the tip (that
+            pair, the poorest, is left out).
+
+    Returns:
+        The :class:`CODEstimate`.
 
     Raises:
-        InputError: fewer than two node pairs in the range (mesh not slit, or r_max too small).
+        InputError: too few node pairs in the range (mesh not slit, or r_max too small).
     """
     mesh = model.mesh
     tip, R = _frame(tip, direction)
-    mu, kappa, Ep = isotropic_constants(model.cell_C()[0])
+    if fit not in ("linear", "p1"):
+        raise InputError(f"fit must be 'linear' or 'p1', got {fit!r}")
     p = mesh.points
     xl = (p - tip) @ R.T
     size = float(np.linalg.norm(np.ptp(p, axis=0)))
     tol = 1e-9 * size
     r = np.hypot(xl[:, 0], xl[:, 1])
-    cand = np.flatnonzero((np.abs(xl[:, 1]) <= tol) & (xl[:, 0] < 0) & (r > r_min)
-                          & (r <= r_max))
+    cand = np.flatnonzero((np.abs(xl[:, 1]) <= tol) & (xl[:, 0] < 0) & (r <= r_max))
+    dom = np.flatnonzero((r[mesh.triangles] <= r_max).any(axis=1))
+    C = model.cell_C()[dom]
+    if np.abs(C - C[0]).max() > 1e-12 * np.abs(C[0]).max():
+        raise InputError("displacement extrapolation: the material is not uniform within "
+                         f"r_max = {r_max:g} m of the tip")
+    mu, kappa, Ep = isotropic_constants(C[0])
     # Pairs: same coordinates.
     key = np.round(xl[cand] / tol).astype(np.int64)
     _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     inv = inv.reshape(-1)
-    pairs = [cand[inv == g] for g in np.flatnonzero(cnt == 2)]
-    if len(pairs) < 2:
-        raise InputError(f"displacement extrapolation: {len(pairs)} crack-face node pair(s) within "
-                         f"{r_min:g} < r <= {r_max:g} m behind the tip; is the mesh slit?")
-    pairs = np.array(pairs)
+    pairs = np.array([cand[inv == g] for g in np.flatnonzero(cnt == 2)]).reshape(-1, 2)
+    if pairs.shape[0]:
+        rp = r[pairs[:, 0]]
+        lo = 1.5 * rp.min() if r_min is None else float(r_min)
+        pairs = pairs[rp >= lo]
+    need = 3 if fit == "p1" else 2
+    if pairs.shape[0] < need:
+        raise InputError(f"displacement extrapolation: {pairs.shape[0]} crack-face node pair(s) "
+                         f"within r <= {r_max:g} m behind the tip (need {need}); is the mesh "
+                         "slit (slit = 1), and r_max larger than a few elements?")
     # The + node has its triangles on the y' > 0 side.
     cent = ((p[mesh.triangles].mean(axis=1) - tip) @ R.T)[:, 1]
     ysum = np.zeros(mesh.n_points)
@@ -452,11 +492,12 @@ def displacement_extrapolation(model: Model, solution, tip, direction, r_max: fl
     pairs[swap] = pairs[swap][:, ::-1]
     du = (solution.displacement[pairs[:, 0]] - solution.displacement[pairs[:, 1]]) @ R.T
     rr = r[pairs[:, 0]]
+    order = np.argsort(rr)
+    rr, du = rr[order], du[order]
     f = 0.125 * Ep * np.sqrt(2 * np.pi / rr)
     KI_s, KII_s = f * du[:, 1], f * du[:, 0]
-    order = np.argsort(rr)
-    rr, KI_s, KII_s = rr[order], KI_s[order], KII_s[order]
-    A = np.stack([np.ones_like(rr), rr], axis=1)
+    cols = [np.ones_like(rr), rr] + ([rr.min() / rr] if fit == "p1" else [])
+    A = np.stack(cols, axis=1)
     cI = np.linalg.lstsq(A, KI_s, rcond=None)[0]
     cII = np.linalg.lstsq(A, KII_s, rcond=None)[0]
     return CODEstimate(K_I=float(cI[0]), K_II=float(cII[0]), r=rr, KI_star=KI_s, KII_star=KII_s)

@@ -65,11 +65,17 @@ class TipSIF:
     rms_II: float
 
 
-def crack_tips(mesh: Mesh, group: str) -> list[Tip]:
-    """The tips of a crack curve: its chain ends that are not on the outer boundary."""
+def crack_tips(mesh: Mesh, group: str, faces: tuple[str, ...] | None = None) -> list[Tip]:
+    """The tips of a crack curve: its chain ends that are not on the outer boundary.
+
+    Args:
+        group: the crack's curve group (for a slit: one face).
+        faces: curve groups that are crack faces, not outer boundary (default ``(group,)``;
+            for a slit give both faces).
+    """
     edges = mesh.edges[mesh.group(group, dims=(1,)).name]
     on_b = np.zeros(mesh.n_points, bool)
-    on_b[boundary_nodes(mesh)] = True
+    on_b[boundary_nodes(mesh, faces or (group,))] = True
     tips = []
     for chain in curve_chains(edges, group):
         if chain.size > 2 and chain[0] == chain[-1]:
@@ -90,9 +96,10 @@ def ligament_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip, length: fl
     the two sets ahead of the tip lie along the ligament (within an element of it);
     the force the +y clusters exert on them (the sum of their contact forces on those
     particles) is exactly the force carried across the ligament there, by equilibrium, with no
-    averaging of stresses (Eqs. 11–12 from contact forces). A particle stands for the stretch of
-    ligament half-way to its neighbours, so the cumulative force up to particle k is the force
-    over ``[0, x_c]`` with ``x_c`` half-way to particle k+1.
+    averaging of stresses (Eqs. 11–12 from contact forces). The force on a particle gathers
+    the ligament up to half the reach of its +y clusters ahead of it (as a consistent nodal
+    force gathers its element halves), so the cumulative force up to particle k is the force
+    over ``[0, x_c]`` with ``x_c = x_k + ½ reach_k``.
 
     Args:
         cluster_forces: (3 nc, 2) force of cluster c on its local vertex j in row 3c + j [N]
@@ -127,13 +134,17 @@ def ligament_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip, length: fl
     F = np.zeros((n, 2))
     rows = (3 * np.flatnonzero(upper)[:, None] + np.arange(3)).ravel()
     np.add.at(F, tri[upper].ravel(), cluster_forces[rows])
+    # Reach of each ligament particle's +y clusters ahead of it along the ligament.
+    ahead = np.full(n, -np.inf)
+    tmax = xp[tri[upper]].max(axis=1)
+    np.maximum.at(ahead, tri[upper].ravel(), np.repeat(tmax, 3))
     order = np.argsort(xp[line], kind="stable")
     line = line[order]
     xs = xp[line]
-    x_c = np.r_[0.5 * (xs[:-1] + xs[1:]), xs[-1]]
+    x_c = xs + 0.5 * np.maximum(ahead[line] - xs, 0.0)
     Fy = np.cumsum(F[line] @ y) / thickness
     Fx = np.cumsum(F[line] @ x) / thickness
-    return x_c[:-1], Fy[:-1], Fx[:-1]
+    return x_c, Fy, Fx
 
 
 def _line_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:

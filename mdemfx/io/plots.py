@@ -48,6 +48,8 @@ def _save(fig, path_png: str | os.PathLike, dpi: int) -> Path:
 def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
                  ys: Mapping[str, Sequence[float] | np.ndarray], xlabel: str, ylabel: str,
                  logy: bool = False, title: str | None = None, *,
+                 markers: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None,
+                 span: tuple[float, float] | None = None,
                  figsize: tuple[float, float] = (6.4, 4.0), dpi: int = 120) -> Path:
     """Line plot of one or more curves against a common x (e.g. load-displacement, energies).
 
@@ -59,6 +61,9 @@ def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
         ylabel: y-axis label (with unit).
         logy: logarithmic y axis (non-positive values are not drawn).
         title: figure title.
+        markers: legend label -> (x, y) point sets drawn as markers only (e.g. computed
+            values over an analytical curve).
+        span: an x interval to shade (e.g. a fit range).
         figsize: figure size [inch].
         dpi: resolution of the PNG.
 
@@ -78,6 +83,16 @@ def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
         if ya.shape != xa.shape:
             raise ValueError(f"curve {label!r} has {ya.size} values, x has {xa.size}")
         ax.plot(xa, ya, label=str(label), marker="." if xa.size < 40 else None)
+    symbols = "osd^v<>px*"
+    for k, (label, (mx, my)) in enumerate((markers or {}).items()):
+        mx = np.asarray(mx, dtype=np.float64).ravel()
+        my = np.asarray(my, dtype=np.float64).ravel()
+        if mx.shape != my.shape:
+            raise ValueError(f"markers {label!r}: x and y differ in length")
+        ax.plot(mx, my, linestyle="none", marker=symbols[k % len(symbols)], label=str(label),
+                markerfacecolor="none")
+    if span is not None:
+        ax.axvspan(float(span[0]), float(span[1]), color="0.85", zorder=0)
     if logy:
         ax.set_yscale("log", nonpositive="mask")
     ax.set_xlabel(xlabel)

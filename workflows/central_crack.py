@@ -1,0 +1,246 @@
+"""Inclined central crack under uniaxial tension: K_I, K_II from contact forces vs analytical and FEM.
+
+# Central crack (paper §3.1, Fig. 4)
+
+A straight crack of length ``2a = 1 m`` at the centre of a square plate of side ``20 a`` (10 m),
+inclined β = 0, 15, …, 90° from the x axis; the top edge carries a uniform traction σ, the bottom
+edge is on rollers (u_y = 0) and its left corner is pinned in x. The plate is taken as large enough:
+the infinite-plate solution is the reference (MDEM.md §9),
+
+    K_I = σ√(πa) cos²β,   K_II = σ√(πa) sinβ cosβ,
+
+and for this plate the finite-width factor √sec(πa/W) is 1.006 (0.6 %), which is within what we
+report; the FEM K on the same mesh includes every finite-size effect and is the second reference.
+
+Per β, on the same gmsh file (``meshes/crack_plate.geo``):
+
+* **MDEM, slit**: the mesh is split along the crack; twin particles are joined by smooth joints
+  (open here). K from the cluster (contact) forces ahead of each tip (Eqs. 11–14): the force
+  carried across the ligament, ``K*(x_c)``, a straight line fitted over ``fit_range``,
+  extrapolated to ``x_c = 0``.
+* **MDEM, band** (the paper's representation): the crack is a band of failed clusters one
+  cluster thick on an embedded curve; same K extraction.
+* **FEM**: dolfinx P1 on the slit mesh, K by the interaction integral (:mod:`mdemfx.fem.sif`).
+
+A mesh study (β = 30°) shows how the MDEM error falls with the tip element size.
+
+Run: ``mdemfx run central_crack [--quick] [--out DIR]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mdemfx.discontinuities import Crack
+from mdemfx.engine import Simulation
+from mdemfx.fracture.contact_sif import crack_tips, sif_from_forces
+from mdemfx.material import Material
+from mdemfx.mesh import mesh_from_geo
+from mdemfx.model import Fixed, Model, Traction
+
+ROOT = Path(__file__).resolve().parent.parent
+GEO = ROOT / "meshes" / "crack_plate.geo"
+A = 0.5            # half length [m]
+SIGMA = 1e6        # remote tension [Pa]
+ROCK = Material.isotropic(10e9, 0.25, 2500.0, name="rock")
+
+#: Filled by :func:`run`.
+summary: dict = {}
+
+
+def exact(beta_deg: float) -> tuple[float, float]:
+    """Infinite-plate K_I, K_II [Pa√m] of the inclined central crack (MDEM.md §9)."""
+    b = np.radians(beta_deg)
+    k0 = SIGMA * np.sqrt(np.pi * A)
+    return k0 * np.cos(b) ** 2, k0 * np.sin(b) * np.cos(b)
+
+
+def mesh_params(beta: float, h_tip: float, slit: bool) -> dict:
+    # A uniform patch of tip-size clusters reaching past the fit range, then slow growth.
+    return {"W": 20 * A, "H": 20 * A, "a": A, "beta": beta, "h": 0.5, "h_tip": h_tip,
+            "r_tip": 0.5 * A, "grow": 0.1, "slit": 1 if slit else 0}
+
+
+def build(beta: float, h_tip: float, representation: str):
+    mesh = mesh_from_geo(GEO, mesh_params(beta, h_tip, representation == "slit"))
+    if representation == "slit":
+        crack = Crack("crack_plus", representation="slit", other_face="crack_minus")
+        faces = ("crack_plus", "crack_minus")
+    else:
+        crack = Crack("crack")
+        faces = ("crack",)
+    model = Model(mesh, ROCK, [Fixed("bottom", "y"), Fixed("corner", "x"),
+                               Traction("top", (0.0, SIGMA))], discontinuities=[crack])
+    return model, crack, faces
+
+
+def mdem_sif(beta: float, h_tip: float, representation: str, fit_range, tol: float) -> dict:
+    """Relax the MDEM model and extract K at both tips from the contact forces."""
+    model, crack, faces = build(beta, h_tip, representation)
+    sim = Simulation(model, small_strain=True)
+    stage = sim.relax(tol=tol)
+    tips = crack_tips(model.mesh, crack.group, faces)
+    out = {"n_clusters": model.mesh.n_cells, "steps": stage.steps, "wall_s": stage.wall_s,
+           "open_joints": int(np.count_nonzero(sim.joints.state == 2)),
+           "n_joints": sim.joints.n, "tips": []}
+    for tip in tips:
+        k = sif_from_forces(model.mesh, sim.fc, tip, fit_range, model.thickness)
+        out["tips"].append({"position": tip.position, "K_I": k.K_I, "K_II": k.K_II,
+                            "r2_I": k.r2_I, "r2_II": k.r2_II, "n_fit": k.n_fit,
+                            "x_c": k.x_c, "KI_star": k.KI_star, "KII_star": k.KII_star})
+    out["sim"] = sim
+    out["model"] = model
+    return out
+
+
+def fem_sif(beta: float, h_tip: float, r_outer: float) -> list[dict]:
+    """dolfinx P1 on the slit mesh; K by the interaction integral at both tips."""
+    from mdemfx import fem
+
+    model, crack, faces = build(beta, h_tip, "slit")
+    model = Model(model.mesh, ROCK, model.conditions)        # FEM: the slit is the crack
+    sol = fem.solve(model)
+    res = []
+    for tip in crack_tips(model.mesh, crack.group, faces):
+        k = fem.interaction_integral(model, sol, tip.position, tip.direction, r_outer)
+        res.append({"position": tip.position, "K_I": k.K_I, "K_II": k.K_II})
+    return res
+
+
+def _err(k: float, ref: float) -> float:
+    return (k - ref) / (SIGMA * np.sqrt(np.pi * A))
+
+
+def run(out: str | Path = "results/central_crack", quick: bool = False, progress: bool = True
+        ) -> dict:
+    from mdemfx import io
+
+    t0 = time.perf_counter()
+    res_dir = io.ResultsDir(out)
+    betas = [0.0, 30.0, 60.0, 90.0] if quick else [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0]
+    h_tip = A / 20 if quick else A / 50
+    fit = (0.1 * A, 0.6 * A) if quick else (0.2 * A, 0.8 * A)
+    tol = 1e-6 if quick else 1e-7
+    rows, per_beta = [], {}
+    for beta in betas:
+        KIx, KIIx = exact(beta)
+        entry = {"K_I_exact": KIx, "K_II_exact": KIIx}
+        for rep in ("slit", "band"):
+            r = mdem_sif(beta, h_tip, rep, fit, tol)
+            for j, tip in enumerate(r["tips"]):
+                rows.append({"beta": beta, "representation": rep, "tip": j,
+                             "x": tip["position"][0], "y": tip["position"][1],
+                             "K_I": tip["K_I"], "K_II": tip["K_II"], "K_I_exact": KIx,
+                             "K_II_exact": KIIx, "err_KI": _err(tip["K_I"], KIx),
+                             "err_KII": _err(tip["K_II"], KIIx), "r2_I": tip["r2_I"],
+                             "n_fit": tip["n_fit"], "n_clusters": r["n_clusters"]})
+            entry[rep] = {"K_I": [t["K_I"] for t in r["tips"]],
+                          "K_II": [t["K_II"] for t in r["tips"]],
+                          "n_clusters": r["n_clusters"], "steps": r["steps"]}
+            if rep == "slit" and beta == 30.0:
+                keep = r
+            if progress:
+                print(f"[central_crack] beta {beta:4.0f} {rep}: K_I/K0 "
+                      f"{[round(t['K_I'] / (SIGMA * np.sqrt(np.pi * A)), 4) for t in r['tips']]}"
+                      f" K_II/K0 {[round(t['K_II'] / (SIGMA * np.sqrt(np.pi * A)), 4) for t in r['tips']]}"
+                      f" ({r['n_clusters']} clusters, {r['steps']} steps)", file=sys.stderr,
+                      flush=True)
+        fem_res = fem_sif(beta, h_tip, 0.4 * A)
+        entry["fem"] = {"K_I": [t["K_I"] for t in fem_res], "K_II": [t["K_II"] for t in fem_res]}
+        for j, t in enumerate(fem_res):
+            rows.append({"beta": beta, "representation": "fem", "tip": j,
+                         "x": t["position"][0], "y": t["position"][1], "K_I": t["K_I"],
+                         "K_II": t["K_II"], "K_I_exact": KIx, "K_II_exact": KIIx,
+                         "err_KI": _err(t["K_I"], KIx), "err_KII": _err(t["K_II"], KIIx)})
+        # The summary's headline K: the MDEM slit value, averaged over the two tips.
+        entry["K_I"] = float(np.mean(entry["slit"]["K_I"]))
+        entry["K_II"] = float(np.mean(entry["slit"]["K_II"]))
+        per_beta[f"{beta:g}"] = entry
+
+    def max_err(rep: str, key: str) -> float:
+        return float(max(abs(r[key]) for r in rows if r["representation"] == rep))
+
+    # Mesh study at β = 30°.
+    study = []
+    sizes = [A / 5, A / 10, A / 20] if quick else [A / 10, A / 20, A / 40, A / 80]
+    KIx, KIIx = exact(30.0)
+    for h in sizes:
+        r = mdem_sif(30.0, h, "slit", fit, tol)
+        e1 = max(abs(_err(t["K_I"], KIx)) for t in r["tips"])
+        e2 = max(abs(_err(t["K_II"], KIIx)) for t in r["tips"])
+        study.append({"h_tip": h, "n_clusters": r["n_clusters"], "err_KI": e1, "err_KII": e2})
+        if progress:
+            print(f"[central_crack] mesh study h_tip = a/{A / h:.0f}: {r['n_clusters']} clusters,"
+                  f" err K_I {e1:.4f}, K_II {e2:.4f}", file=sys.stderr, flush=True)
+
+    # Outputs.
+    cols = {k: np.array([r.get(k, np.nan) for r in rows], dtype=object if k == "representation"
+                        else float) for k in rows[0] if k != "representation"}
+    cols["representation"] = [r["representation"] for r in rows]
+    io.write_csv(res_dir / "sif.csv", cols)
+    io.write_csv(res_dir / "mesh_study.csv", {k: [s[k] for s in study] for k in study[0]})
+    b = np.array(betas)
+    k0 = SIGMA * np.sqrt(np.pi * A)
+    bb = np.linspace(0, 90, 91)
+    curves = {"K_I exact": np.cos(np.radians(bb)) ** 2,
+              "K_II exact": np.sin(np.radians(bb)) * np.cos(np.radians(bb))}
+    io.plot_history(res_dir / "sif_vs_beta.png", bb, curves, "β [deg]", "K / σ√(πa)",
+                    title="Central crack: analytical (lines), MDEM slit/band and FEM (markers)",
+                    markers={
+                        "MDEM slit K_I": (b, [per_beta[f"{x:g}"]["K_I"] / k0 for x in b]),
+                        "MDEM slit K_II": (b, [per_beta[f"{x:g}"]["K_II"] / k0 for x in b]),
+                        "MDEM band K_I": (b, [np.mean(per_beta[f"{x:g}"]["band"]["K_I"]) / k0 for x in b]),
+                        "MDEM band K_II": (b, [np.mean(per_beta[f"{x:g}"]["band"]["K_II"]) / k0 for x in b]),
+                        "FEM K_I": (b, [np.mean(per_beta[f"{x:g}"]["fem"]["K_I"]) / k0 for x in b]),
+                        "FEM K_II": (b, [np.mean(per_beta[f"{x:g}"]["fem"]["K_II"]) / k0 for x in b]),
+                    })
+    io.plot_history(res_dir / "mesh_study.png", [s["n_clusters"] for s in study],
+                    {"|error K_I|": [s["err_KI"] for s in study],
+                     "|error K_II|": [s["err_KII"] for s in study]},
+                    "clusters", "max error / σ√(πa)", logy=True, title="Mesh study, β = 30°")
+    t = keep["tips"][-1]
+    io.plot_history(res_dir / "kstar_beta30.png", t["x_c"] / A,
+                    {"K*_I": t["KI_star"] / k0, "K*_II": t["KII_star"] / k0}, "x_c / a",
+                    "K* / σ√(πa)", title="K*(x_c) ahead of a tip, β = 30° (fit range shaded)",
+                    span=(fit[0] / A, fit[1] / A))
+    sim, model = keep["sim"], keep["model"]
+    io.write_xdmf_static(res_dir / "beta30_slit.xdmf", model.mesh.points, model.mesh.triangles,
+                         {"displacement": sim.displacement(), "internal_force": sim.internal_forces()},
+                         {"stress": sim.cluster_stress()})
+
+    summary.clear()
+    summary.update({
+        "a": A, "sigma": SIGMA, "plate": "20a x 20a, taken as infinite (sqrt(sec(pi a/W)) = "
+        f"{np.sqrt(1 / np.cos(np.pi * A / (20 * A))):.4f})",
+        "h_tip": h_tip, "fit_range": fit, "relax_tol": tol, "quick": quick,
+        "per_beta": per_beta,
+        "max_err_KI": max_err("slit", "err_KI"), "max_err_KII": max_err("slit", "err_KII"),
+        "band_max_err_KI": max_err("band", "err_KI"), "band_max_err_KII": max_err("band", "err_KII"),
+        "fem_max_err_KI": max_err("fem", "err_KI"), "fem_max_err_KII": max_err("fem", "err_KII"),
+        "mesh_study": study,
+        "note": "errors are fractions of sigma sqrt(pi a); K_I, K_II per beta are the MDEM slit "
+                "values averaged over the two tips; band = the paper's failed-cluster band",
+        "wall_s": time.perf_counter() - t0,
+    })
+    io.write_summary(res_dir / "summary.json", summary)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="mdemfx run central_crack", description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--out", default="results/central_crack")
+    a = p.parse_args(argv)
+    s = run(a.out, quick=a.quick)
+    print(f"central crack: max error K_I {s['max_err_KI']:.4f}, K_II {s['max_err_KII']:.4f} "
+          f"(slit); band {s['band_max_err_KI']:.4f}/{s['band_max_err_KII']:.4f}; "
+          f"FEM {s['fem_max_err_KI']:.4f}/{s['fem_max_err_KII']:.4f}  [fractions of σ√(πa)]")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
