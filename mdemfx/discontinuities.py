@@ -40,8 +40,12 @@ class Crack:
             the curve direction.
         other_face: slit: the curve group of the other face (twin nodes).
         shear_ratio: joint shear stiffness over normal stiffness, ``k_s = ratio · k_n``.
-        penalty: slit: normal stiffness of a twin-node joint as a multiple of the particles'
-            own normal stiffness.
+        penalty: normal stiffness of the joints as a multiple of the natural one (band: the
+            failed contact's own K̄ diagonal; slit: the twin particles' own normal stiffness).
+            A closed slit transmits compression through these springs: with 50 the stress
+            next to a closed frictionless slit is within about 0.3 % of the uniform one
+            (1: 15 %, 10: 1.7 %, 100: 0.17 %, measured); the stable time step of dynamic
+            stages shrinks about as 1/√penalty.
     """
     group: str
     friction: float = 0.0
@@ -49,7 +53,7 @@ class Crack:
     side: str = "left"
     other_face: str | None = None
     shear_ratio: float = 1.0
-    penalty: float = 1.0
+    penalty: float | None = None
 
     def __post_init__(self) -> None:
         if self.representation not in ("band", "slit"):
@@ -60,6 +64,8 @@ class Crack:
                              f"{self.side!r}")
         if not (self.friction >= 0 and np.isfinite(self.friction)):
             raise InputError(f"Crack({self.group!r}): friction must be >= 0, got {self.friction}")
+        if self.penalty is None:
+            object.__setattr__(self, "penalty", 50.0 if self.representation == "slit" else 1.0)
         if not (self.shear_ratio > 0 and self.penalty > 0):
             raise InputError(f"Crack({self.group!r}): shear_ratio and penalty must be > 0")
         if self.representation == "slit" and not self.other_face:
@@ -299,7 +305,7 @@ def build_joints(mesh: Mesh, cracks: list[Crack], K: np.ndarray, f: np.ndarray,
                                  "discontinuity")
             a = mesh.triangles[cl, EDGES[ce, 0]]
             b = mesh.triangles[cl, EDGES[ce, 1]]
-            kn = K[cl, ce, ce]
+            kn = crack.penalty * K[cl, ce, ce]
             ne = geom.normal[cl, ce]
             fe = f[cl, ce]
             tj = np.stack([-nj[:, 1], nj[:, 0]], axis=1)

@@ -75,3 +75,27 @@ def test_paraview_opens_the_outputs(fem_equivalence):
         assert str(s["n_clusters"]) in text
         for a in arrays:
             assert a in text, (name, a)
+
+
+@pytest.fixture(scope="module")
+def central_crack(tmp_path_factory):
+    out = tmp_path_factory.mktemp("central_crack")
+    rc = cli.main(["run", "central_crack", "--quick", "--out", str(out)])
+    return rc, out, json.loads((out / "summary.json").read_text())
+
+
+def test_central_crack_quick(central_crack):
+    """Quick size (tip clusters a/20): MDEM K from contact forces within 8 % of σ√(πa) at every
+    β and tip (5.9 % / 4.9 % measured), FEM within 1 %, errors falling with the mesh size."""
+    rc, out, s = central_crack
+    assert rc == 0
+    assert s["max_err_KI"] < 0.08 and s["max_err_KII"] < 0.08
+    assert s["fem_max_err_KI"] < 0.01 and s["fem_max_err_KII"] < 0.01
+    assert s["band_max_err_KI"] < 0.08 and s["band_max_err_KII"] < 0.2
+    study = s["mesh_study"]
+    assert study[-1]["err_KI"] < study[0]["err_KI"] and study[-1]["err_KII"] < study[0]["err_KII"]
+    for beta, e in s["per_beta"].items():
+        assert {"K_I", "K_II", "K_I_exact", "K_II_exact"} <= set(e)
+    for name in ("sif.csv", "mesh_study.csv", "sif_vs_beta.png", "mesh_study.png",
+                 "kstar_beta30.png", "beta30_slit.xdmf"):
+        assert (out / name).is_file(), name

@@ -24,7 +24,7 @@ from ..discontinuities import boundary_nodes, curve_chains
 from ..errors import InputError
 from ..mesh import Mesh
 
-__all__ = ["Tip", "TipSIF", "crack_tips", "ligament_forces", "sif_from_forces"]
+__all__ = ["Tip", "TipSIF", "crack_tips", "ligament_forces", "face_traction", "sif_from_forces"]
 
 
 @dataclass(frozen=True)
@@ -156,8 +156,37 @@ def _line_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]
     return float(coef[0]), float(coef[1]), r2, float(np.sqrt(np.mean(res ** 2)))
 
 
+def face_traction(mesh: Mesh, joints, tip: Tip, length: float, thickness: float = 1.0
+                  ) -> np.ndarray:
+    """Mean traction (t_x, t_y) [Pa] that a closed crack carries across its faces just behind a
+    tip, in the tip frame: the force of the +y face on the −y face from the failed contacts
+    (joints) whose midpoints lie within ``length`` behind the tip, over that length.
+
+    Args:
+        joints: :class:`~mdemfx.discontinuities.Joints` of the simulation.
+        length: stretch of crack behind the tip to average over [m].
+    """
+    x = tip.direction
+    y = np.array([-x[1], x[0]])
+    if joints is None or joints.n == 0:
+        return np.zeros(2)
+    pa, pb = mesh.points[joints.a], mesh.points[joints.b]
+    mid = 0.5 * (pa + pb) - tip.position
+    xm, ym = mid @ x, mid @ y
+    span = max(float(np.abs(pb - pa).max()), 1e-12 * length)
+    sel = (xm <= 0) & (xm >= -length) & (np.abs(ym) <= span)
+    if not sel.any():
+        return np.zeros(2)
+    F = joints.force_vectors()[sel]                       # on particle a
+    a_lower = (joints.normal[sel] @ y) > 0                 # n points from a's side to b's
+    F = np.where(a_lower[:, None], F, -F)                 # on the −y particle
+    tot = F.sum(axis=0) / (thickness * length)
+    return np.array([tot @ x, tot @ y])
+
+
 def sif_from_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip,
-                    fit_range: tuple[float, float], thickness: float = 1.0) -> TipSIF:
+                    fit_range: tuple[float, float], thickness: float = 1.0,
+                    face_traction: np.ndarray | None = None) -> TipSIF:
     """K_I and K_II at a tip from the contact forces ahead of it (Eqs. 13–14, linear fit).
 
     Args:
@@ -166,11 +195,18 @@ def sif_from_forces(mesh: Mesh, cluster_forces: np.ndarray, tip: Tip,
         fit_range: (x_min, x_max) [m]: the ligament lengths used in the fit; x_min skips the
             particles at the tip, where the singularity is not resolved.
         thickness: see :func:`ligament_forces`.
+        face_traction: (t_x, t_y) [Pa] carried across a closed crack's faces at the tip, in
+            the tip frame (:func:`face_traction`). By superposition only the load beyond it
+            makes the singular field, so ``t·x_c`` is taken off the ligament force before
+            Eqs. 13–14 (closed cracks with friction, MDEM.md §9); None or zero for open cracks.
     """
     x0, x1 = map(float, fit_range)
     if not (0 < x0 < x1):
         raise InputError(f"fit_range must satisfy 0 < x_min < x_max, got {fit_range}")
     xc, Fy, Fx = ligament_forces(mesh, cluster_forces, tip, x1 * 1.2, thickness)
+    if face_traction is not None:
+        Fx = Fx - face_traction[0] * xc
+        Fy = Fy - face_traction[1] * xc
     KI_star = np.sqrt(np.pi / (2 * xc)) * Fy
     KII_star = np.sqrt(np.pi / (2 * xc)) * Fx
     sel = (xc >= x0) & (xc <= x1 * 1.0001)

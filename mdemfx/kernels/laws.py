@@ -88,8 +88,10 @@ def smooth_joint(un: float, fn0: float, fs_old: float, dus: float, kn: float, ks
         return 0.0, 0.0, 0.0, JOINT_OPEN
     fs = fs_old + ks * dus
     limit = -mu * fn
-    if abs(fs) > limit:
+    # At the limit (to round-off) the joint slides: at rest on the friction line a sliding
+    # joint has no shear increment, and it must still count as sliding.
+    if abs(fs) >= limit * (1.0 - 1e-9):
         excess = abs(fs) - limit
         fs = limit if fs > 0.0 else -limit
-        return fn, fs, excess / ks, JOINT_SLIDING
+        return fn, fs, (excess if excess > 0.0 else 0.0) / ks, JOINT_SLIDING
     return fn, fs, 0.0, JOINT_STICK
