@@ -316,12 +316,12 @@ class Simulation:
 
     # -- stepping -----------------------------------------------------------------------------
     def _advance(self, nsteps: int, dt: float, inv_mass: np.ndarray, damping: Damping, c_visc: float,
-                 static: bool, load_ramp: float, track: bool) -> None:
+                 static: bool, load_ramp: float, track: bool, static_factor: float = 1.0) -> None:
         done = run_steps(nsteps, self.step, self.time, dt, self.pos, self.vel, self.X0,
                          self.small_strain, inv_mass, self.tri, self.K6, self.f, self.fc,
                          self.csr_ptr, self.csr_idx, self.aux, self.aux_fext, self.bc_mode,
                          self.bc_value, self.bc_ramp, self.fres, float(load_ramp), bool(static),
-                         float(damping.local), float(c_visc), bool(track), self.work, self.bad,
+                         float(static_factor), float(damping.local), float(c_visc), bool(track), self.work, self.bad,
                          self._flag, *self._joint_args())
         self.step += done
         self.time += done * dt
@@ -415,14 +415,15 @@ class Simulation:
               damping: Damping | None = None, mass_scaling: bool = True, check_every: int = 50,
               record_every: int | None = None, gauges: dict[str, str] | None = None,
               progress: bool | Callable[[dict], None] = False, name: str = "relax",
-              on_record: Callable[["Simulation"], None] | None = None) -> StageResult:
+              on_record: Callable[["Simulation"], None] | None = None,
+              load_steps: int = 1) -> StageResult:
         """Static stage: full loads, damped stepping until the unbalanced-force ratio < ``tol``.
 
         Args:
             tol: tolerance on :meth:`unbalanced_ratio`.
             max_steps: give up after this many steps (``converged`` False).
-            damping: default adaptive critical viscous damping; ``Damping(local=0.7)`` gives
-                Cundall's local damping.
+            damping: default adaptive critical viscous damping, or Cundall's local damping
+                (α = 0.7) when the model has failed contacts (joints).
             mass_scaling: density scaling to dt = 1 (static stages only: the path to
                 equilibrium is not physical, the end state is; the kinetic energy is recorded).
             check_every: steps between convergence checks.
@@ -432,13 +433,21 @@ class Simulation:
             progress: True prints a line every few seconds; a callable gets a dict.
             on_record: called with the simulation at every history row (e.g. to write an
                 XDMF frame; ``self.step`` serves as pseudo-time).
+            load_steps: apply the loads and kinematic values in this many equal increments,
+                each relaxed to ``tol`` (path-dependent contacts, e.g. friction, need the
+                proportional path of a quasi-static test rather than the full load at once).
 
         Returns:
             StageResult with the history.
         """
         if not (tol > 0):
             raise InputError(f"tolerance must be > 0, got {tol}")
-        damping = damping or Damping(adaptive=True)
+        if int(load_steps) != load_steps or load_steps < 1:
+            raise InputError(f"load_steps must be a positive integer, got {load_steps}")
+        # Adaptive viscous damping is fastest for a linear body; with contacts that open, close
+        # and slide its Rayleigh estimate chatters (seen: no convergence in 1e6 steps for a
+        # closed sliding slit), and Cundall's local damping converges (17,450 steps there).
+        damping = damping or (Damping(local=0.7) if self.joints.n else Damping(adaptive=True))
         if mass_scaling:
             inv_mass, dt = self._scaled_inv_mass(damping.local), 1.0
         else:
@@ -457,36 +466,43 @@ class Simulation:
         t_print = t_wall
         steps = 0
         ratio = self.unbalanced_ratio(1.0)
-        converged = False  # at least one chunk: prescribed displacements enter by stepping
+        converged = False
         since_record = 0
-        while not converged and steps < max_steps:
-            n = min(check_every, max_steps - steps)
-            self._advance(n, dt, inv_mass, damping, c_visc, True, 0.0, False)
-            steps += n
-            since_record += n
-            if damping.adaptive:
-                du = self.pos - x_start
-                uKu = -float(np.sum(du * (self.internal_forces() - F_start)))
-                uMu = float(np.sum(mass[:, None] * du * du))
-                if uKu > 0 and uMu > 0:
-                    c_visc = 2.0 * math.sqrt(uKu / uMu)
-            ratio = self.unbalanced_ratio(1.0)
-            converged = ratio < tol
-            if since_record >= record_every or converged:
-                self._record(rows, 1.0, mass, gauge_nodes, {"damping_c": c_visc})
-                since_record = 0
-                if on_record is not None:
-                    on_record(self)
-            now = _time.perf_counter()
-            if progress and (now - t_print > 5.0 or converged):
-                info = {"stage": name, "step": steps, "ratio": ratio, "tol": tol,
-                        "wall_s": now - t_wall}
-                if callable(progress):
-                    progress(info)
-                else:
-                    print(f"[{name}] step {steps}: unbalanced ratio {ratio:.3e} (tol {tol:.1e}), "
-                          f"{now - t_wall:.1f} s", file=sys.stderr, flush=True)
-                t_print = now
+        for k in range(1, int(load_steps) + 1):
+            lam = k / int(load_steps)
+            self.lam = lam
+            converged = False  # at least one chunk: prescribed displacements enter by stepping
+            while not converged and steps < max_steps:
+                n = min(check_every, max_steps - steps)
+                self._advance(n, dt, inv_mass, damping, c_visc, True, 0.0, False, lam)
+                steps += n
+                since_record += n
+                if damping.adaptive:
+                    du = self.pos - x_start
+                    uKu = -float(np.sum(du * (self.internal_forces() - F_start)))
+                    uMu = float(np.sum(mass[:, None] * du * du))
+                    if uKu > 0 and uMu > 0:
+                        c_visc = 2.0 * math.sqrt(uKu / uMu)
+                ratio = self.unbalanced_ratio(lam)
+                converged = ratio < tol
+                if since_record >= record_every or converged:
+                    self._record(rows, lam, mass, gauge_nodes, {"damping_c": c_visc})
+                    since_record = 0
+                    if on_record is not None:
+                        on_record(self)
+                now = _time.perf_counter()
+                if progress and (now - t_print > 5.0 or converged):
+                    info = {"stage": name, "step": steps, "ratio": ratio, "tol": tol,
+                            "load_factor": lam, "wall_s": now - t_wall}
+                    if callable(progress):
+                        progress(info)
+                    else:
+                        print(f"[{name}] step {steps}, load {lam:.3g}: unbalanced ratio "
+                              f"{ratio:.3e} (tol {tol:.1e}), {now - t_wall:.1f} s",
+                              file=sys.stderr, flush=True)
+                    t_print = now
+            if not converged:
+                break
         self.vel[:] = 0.0
         self.time = t_phys  # a static stage takes no physical time
         res = StageResult(name, steps, self.time, converged, ratio, _time.perf_counter() - t_wall,

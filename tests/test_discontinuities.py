@@ -131,7 +131,8 @@ def test_frictional_closed_crack_K_II(make_mesh):
     conds = [Fixed("bottom", "y"), Fixed("corner", "x"), Pressure("top", sig)]
     model, crack = crack_model(make_mesh, "slit", beta, conds, friction=mu)
     sim = Simulation(model, small_strain=True)
-    sim.relax(tol=1e-7)
+    # Friction is path dependent: load proportionally, in increments, as a test would.
+    assert sim.relax(tol=1e-7, load_steps=10).converged
     J = sim.joints
     assert np.all(J.state != JOINT_OPEN)
     # The faces have slid (accumulated slip) and rest on the friction line, |f_s| ≤ μ|f_n|.

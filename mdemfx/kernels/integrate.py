@@ -27,7 +27,8 @@ def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np
                   ptr: np.ndarray, idx: np.ndarray, fc: np.ndarray, aux: np.ndarray,
                   fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
                   bc_ramp: np.ndarray, fres: np.ndarray, lam: float, t_next: float,
-                  alpha: float, c_visc: float, dt: float, track: bool, work: np.ndarray) -> None:
+                  alpha: float, c_visc: float, dt: float, track: bool, work: np.ndarray,
+                  kin: float) -> None:
     """Advance all particles one step (Newton's second law, central differences).
 
     Args:
@@ -44,6 +45,7 @@ def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np
         track: accumulate energy terms into ``work``.
         work: (n, 2) per particle: [:, 0] work of external forces and reactions [J],
             [:, 1] energy dissipated by damping [J] (only when ``track``).
+        kin: factor on the kinematic values (the load step of a static stage; 1 otherwise).
     """
     n = pos.shape[0]
     for i in nb.prange(n):
@@ -71,7 +73,7 @@ def particle_pass(pos: np.ndarray, vel: np.ndarray, X0: np.ndarray, inv_mass: np
                     if k >= 0:
                         work[i, 0] += lam * fext[k, d] * vm * dt
             else:
-                r = ramp(t_next, bc_ramp[k, d])
+                r = kin * ramp(t_next, bc_ramp[k, d])
                 if mode == 1:
                     v_new = (X0[i, d] + bc_value[k, d] * r - pos[i, d]) / dt
                 else:
@@ -91,7 +93,7 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
               K6: np.ndarray, f: np.ndarray, fc: np.ndarray, ptr: np.ndarray, idx: np.ndarray,
               aux: np.ndarray, fext: np.ndarray, bc_mode: np.ndarray, bc_value: np.ndarray,
               bc_ramp: np.ndarray, fres: np.ndarray, load_ramp: float, static: bool,
-              alpha: float, c_visc: float, track: bool, work: np.ndarray, bad: np.ndarray,
+              static_factor: float, alpha: float, c_visc: float, track: bool, work: np.ndarray, bad: np.ndarray,
               flag: np.ndarray, ja: np.ndarray, jb: np.ndarray, jn: np.ndarray,
               jkn: np.ndarray, jks: np.ndarray, jmu: np.ndarray, jfn0: np.ndarray,
               jfn: np.ndarray, jfs: np.ndarray, jslip: np.ndarray, jstate: np.ndarray) -> int:
@@ -101,8 +103,9 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
         step0, t0: step number and time [s] at the start.
         dirpos_is_ref: small-strain option: contact directions from ``X0`` instead of ``pos``.
         load_ramp: ramp time [s] of the external forces.
-        static: full loads and kinematic values at once (λ = 1, ramps done), as a static
-            stage needs.
+        static: loads and kinematic values at ``static_factor`` of their full values at once
+            (ramps done), as a static stage needs.
+        static_factor: the load step of a static stage (1: full loads).
         ja..jstate: the failed (joint) contacts, see :func:`.forces.joint_pass`.
         Others: see :func:`particle_pass` and :func:`.forces.cluster_pass`.
 
@@ -111,14 +114,16 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
     """
     for s in range(nsteps):
         t_next = t0 + (s + 1) * dt
+        kin = 1.0
         if static:
-            lam = 1.0
+            lam = static_factor
+            kin = static_factor
             t_eval = np.inf
         else:
             lam = ramp(t0 + s * dt, load_ramp)
             t_eval = t_next
         particle_pass(pos, vel, X0, inv_mass, ptr, idx, fc, aux, fext, bc_mode, bc_value,
-                      bc_ramp, fres, lam, t_eval, alpha, c_visc, dt, track, work)
+                      bc_ramp, fres, lam, t_eval, alpha, c_visc, dt, track, work, kin)
         dirpos = X0 if dirpos_is_ref else pos
         cluster_pass(dirpos, vel, tri, K6, f, dt, fc, bad, step0 + s + 1, flag,
                      not dirpos_is_ref)

@@ -1,0 +1,167 @@
+"""Closed inclined crack under biaxial compression with friction: K_II, then K_Ie, K_IIe vs β.
+
+# Closed crack under compression (paper §3.1, Fig. 5)
+
+The crack of ``central_crack`` (2a = 1 m in a 20a × 20a plate) under compression: a pressure σ on
+the top edge (bottom on rollers, a corner pinned) and λσ on the left and right edges, λ = 0 and
+0.3, face friction μ = 0 and 0.6. The crack closes; its faces carry the normal stress and, up to
+the friction limit, the shear. Tension positive: remote ``σ_yy = −σ``, ``σ_xx = −λσ``. On the crack
+(MDEM.md §9) ``σ_n = σ(cos²β + λ sin²β)``, ``τ = σ(1 − λ) sinβ cosβ``, and
+
+    K_I = 0,   |K_II| = √(πa) max(0, |τ| − μ σ_n).
+
+MDEM: the slit representation (twin particles joined by frictional smooth joints). K from the
+contact forces ahead of each tip (Eqs. 11–14) after taking off the traction the closed faces carry
+(measured from the joints behind the tip; by superposition only the rest drives the tip). Then the
+mixed-mode criteria (Eqs. 15–22, :mod:`mdemfx.fracture.criteria`): K_Ie, K_IIe, |K_IIe/K_Ie| and the
+initiation angles, from the MDEM K and from the analytical K.
+
+Run: ``mdemfx run biaxial_crack [--quick] [--out DIR]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mdemfx.discontinuities import Crack
+from mdemfx.engine import Simulation
+from mdemfx.fracture import criteria
+from mdemfx.fracture.contact_sif import crack_tips, face_traction, sif_from_forces
+from mdemfx.material import Material
+from mdemfx.mesh import mesh_from_geo
+from mdemfx.model import Fixed, Model, Pressure
+
+ROOT = Path(__file__).resolve().parent.parent
+GEO = ROOT / "meshes" / "crack_plate.geo"
+A = 0.5
+SIGMA = 1e6
+ROCK = Material.isotropic(10e9, 0.25, 2500.0, name="rock")
+K_IC = 1e6          # toughness for the growth flags [Pa√m]; the flags only
+K_IIC = 2e6         # illustrate Eqs. 18 and 22 (the paper's Fig. 5 plots the K's)
+
+summary: dict = {}
+
+
+def exact(beta: float, lam: float, mu: float) -> tuple[float, float]:
+    """(K_I, |K_II|) [Pa√m] of the closed crack (MDEM.md §9)."""
+    b = np.radians(beta)
+    sn = SIGMA * (np.cos(b) ** 2 + lam * np.sin(b) ** 2)
+    tau = SIGMA * (1 - lam) * np.sin(b) * np.cos(b)
+    return 0.0, float(np.sqrt(np.pi * A) * max(0.0, abs(tau) - mu * sn))
+
+
+def solve(beta: float, lam: float, mu: float, h_tip: float, fit, tol: float) -> dict:
+    mesh = mesh_from_geo(GEO, {"W": 20 * A, "H": 20 * A, "a": A, "beta": beta, "h": 0.5,
+                               "h_tip": h_tip, "r_tip": 0.5 * A, "grow": 0.1, "slit": 1})
+    conds = [Fixed("bottom", "y"), Fixed("corner", "x"), Pressure("top", SIGMA)]
+    if lam > 0:
+        conds += [Pressure("left", lam * SIGMA), Pressure("right", lam * SIGMA)]
+    crack = Crack("crack_plus", mu, "slit", other_face="crack_minus")
+    model = Model(mesh, ROCK, conds, discontinuities=[crack])
+    sim = Simulation(model, small_strain=True)
+    # Friction is path dependent: proportional loading in increments, as in a test.
+    stage = sim.relax(tol=tol, max_steps=600_000, load_steps=10)
+    if not stage.converged:
+        raise RuntimeError(f"biaxial_crack: β = {beta}, λ = {lam}, μ = {mu}: the static stage did "
+                           f"not converge (ratio {stage.ratio:.2e} after {stage.steps} steps)")
+    J = sim.joints
+    tips = []
+    for tip in crack_tips(mesh, crack.group, ("crack_plus", "crack_minus")):
+        t_face = face_traction(mesh, J, tip, fit[1])
+        k = sif_from_forces(mesh, sim.fc, tip, fit, model.thickness, face_traction=t_face)
+        tips.append({"K_I": k.K_I, "K_II": k.K_II, "face_traction": t_face, "r2_II": k.r2_II})
+    return {"tips": tips, "n_clusters": mesh.n_cells, "steps": stage.steps,
+            "converged": stage.converged, "open": int(np.count_nonzero(J.state == 2)),
+            "sliding_or_slipped": int(np.count_nonzero(J.slip > 0)), "n_joints": J.n}
+
+
+def run(out: str | Path = "results/biaxial_crack", quick: bool = False, progress: bool = True
+        ) -> dict:
+    from mdemfx import io
+
+    t0 = time.perf_counter()
+    res_dir = io.ResultsDir(out)
+    betas = [15.0, 45.0, 75.0] if quick else [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0]
+    h_tip = A / 20 if quick else A / 50
+    fit = (0.2 * A, 0.8 * A)
+    tol = 1e-6 if quick else 1e-7
+    k0 = SIGMA * np.sqrt(np.pi * A)
+    rows = []
+    for lam in (0.0, 0.3):
+        for mu in (0.0, 0.6):
+            for beta in betas:
+                r = solve(beta, lam, mu, h_tip, fit, tol)
+                KIx, KIIx = exact(beta, lam, mu)
+                KI = float(np.mean([t["K_I"] for t in r["tips"]]))
+                KII = float(np.mean([abs(t["K_II"]) for t in r["tips"]]))
+                mm = criteria.evaluate(max(KI, 0.0), KII, K_IC, K_IIC)
+                mx = criteria.evaluate(KIx, KIIx, K_IC, K_IIC)
+                rows.append({
+                    "lambda": lam, "mu": mu, "beta": beta, "K_I": KI, "K_II": KII,
+                    "K_I_exact": KIx, "K_II_exact": KIIx,
+                    "err_KI": max(abs(t["K_I"] - KIx) for t in r["tips"]) / k0,
+                    "err_KII": max(abs(abs(t["K_II"]) - KIIx) for t in r["tips"]) / k0,
+                    "K_Ie": float(mm.K_Ie), "K_IIe": float(mm.K_IIe), "ratio": float(mm.ratio),
+                    "theta_IC_deg": float(mm.theta_IC_deg), "theta_IIC_deg": float(mm.theta_IIC_deg),
+                    "K_Ie_exact": float(mx.K_Ie), "K_IIe_exact": float(mx.K_IIe),
+                    "ratio_exact": float(mx.ratio), "mode_I": bool(mm.mode_I),
+                    "mode_II": bool(mm.mode_II), "open_joints": r["open"],
+                    "slipped_joints": r["sliding_or_slipped"], "n_joints": r["n_joints"],
+                    "n_clusters": r["n_clusters"], "steps": r["steps"]})
+                if progress:
+                    print(f"[biaxial_crack] λ {lam} μ {mu} β {beta:4.0f}: K_II/K0 {KII / k0:.4f} "
+                          f"(exact {KIIx / k0:.4f}), K_I/K0 {KI / k0:+.4f}, open joints "
+                          f"{r['open']}/{r['n_joints']}", file=sys.stderr, flush=True)
+    cols = {k: np.array([r[k] for r in rows], dtype=float) for k in rows[0]}
+    io.write_csv(res_dir / "sif.csv", cols)
+    bb = np.linspace(0, 90, 91)
+    for name, key, label in (("K_II", "K_II", "K_II / σ√(πa)"), ("K_Ie", "K_Ie", "K_Ie / σ√(πa)"),
+                             ("K_IIe", "K_IIe", "K_IIe / σ√(πa)"), ("ratio", "ratio", "|K_IIe/K_Ie|")):
+        curves, marks = {}, {}
+        for lam in (0.0, 0.3):
+            for mu in (0.0, 0.6):
+                ex = [exact(b, lam, mu) for b in bb]
+                ev = criteria.evaluate(np.array([e[0] for e in ex]), np.array([e[1] for e in ex]),
+                                       K_IC, K_IIC)
+                exact_curve = {"K_II": np.array([e[1] for e in ex]) / k0,
+                               "K_Ie": np.asarray(ev.K_Ie) / k0,
+                               "K_IIe": np.abs(np.asarray(ev.K_IIe)) / k0,
+                               "ratio": np.asarray(ev.ratio)}[key]
+                sel = [r for r in rows if r["lambda"] == lam and r["mu"] == mu]
+                vals = [abs(r[key]) / (1.0 if key == "ratio" else k0) for r in sel]
+                curves[f"λ={lam}, μ={mu}"] = np.where(np.isfinite(exact_curve), exact_curve, np.nan)
+                marks[f"MDEM λ={lam}, μ={mu}"] = ([r["beta"] for r in sel], vals)
+        io.plot_history(res_dir / f"{name}_vs_beta.png", bb, curves, "β [deg]", label,
+                        title=f"Closed crack, biaxial compression: {name} (lines: analytical)",
+                        markers=marks)
+    summary.clear()
+    summary.update({
+        "a": A, "sigma": SIGMA, "h_tip": h_tip, "fit_range": fit, "quick": quick,
+        "convention": "tension positive; K_II magnitudes; remote sigma_yy = -sigma",
+        "K_IC": K_IC, "K_IIC": K_IIC, "rows": rows,
+        "max_err_KII": float(max(r["err_KII"] for r in rows)),
+        "max_err_KI": float(max(r["err_KI"] for r in rows)),
+        "all_closed": bool(all(r["open_joints"] == 0 for r in rows)),
+        "wall_s": time.perf_counter() - t0,
+    })
+    io.write_summary(res_dir / "summary.json", summary)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="mdemfx run biaxial_crack", description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--out", default="results/biaxial_crack")
+    a = p.parse_args(argv)
+    s = run(a.out, quick=a.quick)
+    print(f"biaxial crack: max |K_II| error {s['max_err_KII']:.4f}, max |K_I| {s['max_err_KI']:.4f}"
+          f" [fractions of σ√(πa)]; crack closed everywhere: {s['all_closed']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
