@@ -6,6 +6,7 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from mdemfx import cli
@@ -99,3 +100,35 @@ def test_central_crack_quick(central_crack):
     for name in ("sif.csv", "mesh_study.csv", "sif_vs_beta.png", "mesh_study.png",
                  "kstar_beta30.png", "beta30_slit.xdmf"):
         assert (out / name).is_file(), name
+
+
+def test_biaxial_crack_quick(tmp_path):
+    """Closed crack, biaxial compression, μ = 0 and 0.6 (quick: a/20): the crack stays closed,
+    K_II within 6 % of √(πa) max(0, |τ| − μσ_n) (3.7 % measured), K_I within 8 % of 0."""
+    assert cli.main(["run", "biaxial_crack", "--quick", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["all_closed"]
+    assert s["max_err_KII"] < 0.06 and s["max_err_KI"] < 0.08
+    rows = s["rows"]
+    assert {r["mu"] for r in rows} == {0.0, 0.6} and {r["lambda"] for r in rows} == {0.0, 0.3}
+    for r in rows:
+        assert r["K_Ie"] >= 0 and np.isfinite(r["theta_IC_deg"])
+    for name in ("sif.csv", "K_II_vs_beta.png", "K_Ie_vs_beta.png", "ratio_vs_beta.png"):
+        assert (tmp_path / name).is_file(), name
+
+
+def test_noncollinear_cracks_quick(tmp_path):
+    """Two symmetric cracks (quick: tips a/50). FEM on the slit mesh within 2 % of the exact
+    collinear solution at θ = 0 (1.1 % measured); MDEM outer tips within 5 % of FEM at every θ;
+    the short ligament between the inner tips leaves MDEM there 10-25 % high (measured; the
+    fit range is only 0.06a long), asserted below 35 % to catch regressions."""
+    assert cli.main(["run", "noncollinear_cracks", "--quick", "--out", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["theta0_fem_max_err_vs_exact"] < 0.02
+    k0 = 1e6 * np.sqrt(np.pi * 0.5)
+    for r in s["rows"]:
+        d = max(abs(r["K_I"] - r["K_I_fem"]), abs(r["K_II"] - r["K_II_fem"])) / k0
+        assert d < (0.35 if r["inner"] else 0.05), r
+    assert {r["theta"] for r in s["rows"]} == {0.0, 20.0, 40.0}
+    assert len(s["rows"]) == 12
+    assert (tmp_path / "sif_vs_theta.png").is_file() and (tmp_path / "sif.csv").is_file()
