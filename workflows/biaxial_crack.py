@@ -64,7 +64,7 @@ def solve(beta: float, lam: float, mu: float, h_tip: float, fit, tol: float) -> 
     model = Model(mesh, ROCK, conds, discontinuities=[crack])
     sim = Simulation(model, small_strain=True)
     # Friction is path dependent: proportional loading in increments, as in a test.
-    stage = sim.relax(tol=tol, max_steps=600_000, load_steps=10)
+    stage = sim.relax(tol=tol, max_steps=600_000, load_steps=5 if mu > 0 else 1)
     if not stage.converged:
         raise RuntimeError(f"biaxial_crack: β = {beta}, λ = {lam}, μ = {mu}: the static stage did "
                            f"not converge (ratio {stage.ratio:.2e} after {stage.steps} steps)")
@@ -88,7 +88,7 @@ def run(out: str | Path = "results/biaxial_crack", quick: bool = False, progress
     betas = [15.0, 45.0, 75.0] if quick else [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0]
     h_tip = A / 20 if quick else A / 50
     fit = (0.2 * A, 0.8 * A)
-    tol = 1e-6 if quick else 1e-7
+    tol = 1e-6
     k0 = SIGMA * np.sqrt(np.pi * A)
     rows = []
     for lam in (0.0, 0.3):
