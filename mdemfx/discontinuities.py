@@ -182,7 +182,7 @@ def _tangents(points: np.ndarray, chain: np.ndarray) -> np.ndarray:
     return t / np.linalg.norm(t, axis=1)[:, None]
 
 
-def _band(mesh: Mesh, crack: Crack, K: np.ndarray, geom: ClusterGeometry):
+def _band(mesh: Mesh, crack: Crack):
     """Failed contacts of the band of one curve: (cluster, contact, normal) arrays."""
     pts = mesh.points
     edges = mesh.edges[mesh.group(crack.group, dims=(1,)).name]
@@ -299,7 +299,7 @@ def build_joints(mesh: Mesh, cracks: list[Crack], K: np.ndarray, f: np.ndarray,
             raise InputError(f"discontinuity {crack.group!r} is given twice")
         names.append(crack.group)
         if crack.representation == "band":
-            cl, ce, nj = _band(mesh, crack, K, geom)
+            cl, ce, nj = _band(mesh, crack)
             if np.isin(cl, np.concatenate([p["cluster"] for p in parts]) if parts else []).any():
                 raise InputError(f"crack {crack.group!r} shares failed clusters with another "
                                  "discontinuity")
