@@ -454,7 +454,6 @@ class Simulation:
             inv_mass, dt = 1.0 / self.mass, self.stage_dt(damping)
         mass = 1.0 / inv_mass
         self.vel[:] = 0.0
-        self.lam = 1.0
         gauge_nodes = self._gauges(gauges)
         record_every = record_every or check_every
         rows: dict[str, list] = {}

@@ -97,15 +97,16 @@ def mdem_sif(beta: float, h_tip: float, representation: str, fit_range, tol: flo
     return out
 
 
-def fem_sif(beta: float, h_tip: float, r_outer: float) -> list[dict]:
-    """dolfinx P1 on the slit mesh; K by the interaction integral at both tips."""
+def fem_sif(slit_model: Model, r_outer: float) -> list[dict]:
+    """dolfinx P1 on the slit mesh of an MDEM slit model; K by the interaction integral at both
+    tips (the FEM model drops the joints: the open slit is the crack)."""
     from mdemfx import fem
 
-    model, crack, faces = build(beta, h_tip, "slit")
-    model = Model(model.mesh, ROCK, model.conditions)        # FEM: the slit is the crack
+    crack = slit_model.discontinuities[0]
+    model = Model(slit_model.mesh, ROCK, slit_model.conditions)
     sol = fem.solve(model)
     res = []
-    for tip in crack_tips(model.mesh, crack.group, faces):
+    for tip in crack_tips(model.mesh, crack.group, (crack.group, crack.other_face)):
         k = fem.interaction_integral(model, sol, tip.position, tip.direction, r_outer)
         res.append({"position": tip.position, "K_I": k.K_I, "K_II": k.K_II})
     return res
@@ -141,15 +142,17 @@ def run(out: str | Path = "results/central_crack", quick: bool = False, progress
             entry[rep] = {"K_I": [t["K_I"] for t in r["tips"]],
                           "K_II": [t["K_II"] for t in r["tips"]],
                           "n_clusters": r["n_clusters"], "steps": r["steps"]}
-            if rep == "slit" and beta == 30.0:
-                keep = r
+            if rep == "slit":
+                slit_model = r["model"]
+                if beta == 30.0:
+                    keep = r
             if progress:
                 print(f"[central_crack] beta {beta:4.0f} {rep}: K_I/K0 "
                       f"{[round(t['K_I'] / (SIGMA * np.sqrt(np.pi * A)), 4) for t in r['tips']]}"
                       f" K_II/K0 {[round(t['K_II'] / (SIGMA * np.sqrt(np.pi * A)), 4) for t in r['tips']]}"
                       f" ({r['n_clusters']} clusters, {r['steps']} steps)", file=sys.stderr,
                       flush=True)
-        fem_res = fem_sif(beta, h_tip, 0.4 * A)
+        fem_res = fem_sif(slit_model, 0.4 * A)
         entry["fem"] = {"K_I": [t["K_I"] for t in fem_res], "K_II": [t["K_II"] for t in fem_res]}
         for j, t in enumerate(fem_res):
             rows.append({"beta": beta, "representation": "fem", "tip": j,
