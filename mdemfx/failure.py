@@ -8,8 +8,9 @@ elastic field first reaches a cluster's strength (the hybrid start of MDEM.md §
 
 The law (Eqs. 7, 8; details in :mod:`mdemfx.kernels.failure`): Mohr–Coulomb (c, φ) with a
 tension cut-off f_t on the effective cluster stress ``σ' = Mᵀ f/(A t)`` (Eq. 2); after the peak,
-linear tension softening ``f_t(κ) = f_t − Hᵉ κ`` on a fixed crack normal (the σ₁ direction at
-onset), ``Hᵉ = (hᵉ/h_c) H`` with ``hᵉ`` the cluster's extent along the crack normal (Eq. 8), so
+linear tension softening ``f_t(κ) = f_t − Hᵉ κ`` on the current σ₁ direction (Rankine, a
+rotating crack), ``Hᵉ = (hᵉ/h_c) H`` with ``hᵉ`` the cluster's extent along the σ₁ direction
+at onset (Eq. 8), so
 that every cluster dissipates ``G_f = h_c f_t²/(2H)`` per unit crack area; the snap-back guard
 caps ``Hᵉ`` at ``β Eₙ`` (``Eₙ``: the cluster's uniaxial modulus across the crack) and lowers
 that cluster's f_t to keep ``G_f``. Shear: perfectly plastic Mohr–Coulomb with dilation angle ψ

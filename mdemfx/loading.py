@@ -249,6 +249,8 @@ class LabResult:
         stopped: ``"unloaded"`` (load ≤ stop_at × peak after unloading), ``"drop"`` (no
             unloading asked), ``"max_time"`` or ``"max_steps"``.
         ke_se_max, ke_se_mean: quasi-static check, kinetic over strain energy (see the module).
+        ke_se_max_to_peak: the largest ratio up to the peak (after it a brittle specimen
+            snaps through: the split releases its strain energy as motion).
         steps, wall_s: steps run and wall-clock seconds.
     """
     history: dict[str, np.ndarray]
@@ -263,6 +265,7 @@ class LabResult:
     steps: int
     wall_s: float
     failed_at_end: int | None = None
+    ke_se_max_to_peak: float = math.nan
     extra: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
@@ -272,7 +275,9 @@ class LabResult:
                 "unload_time": (float(self.history["time"][self.unload_index])
                                 if self.unload_index >= 0 else None),
                 "stopped": self.stopped, "ke_over_se_max": self.ke_se_max,
-                "ke_over_se_mean": self.ke_se_mean, "steps": self.steps, "wall_s": self.wall_s,
+                "ke_over_se_mean": self.ke_se_mean,
+                "ke_over_se_max_to_peak": self.ke_se_max_to_peak, "steps": self.steps,
+                "wall_s": self.wall_s,
                 "failed_clusters_at_end": self.failed_at_end}
 
 
@@ -484,6 +489,8 @@ class LabTest:
         se, ke = hist["strain_energy"], hist["kinetic_energy"]
         sel = se >= 0.01 * se.max() if se.max() > 0 else np.zeros(se.shape, bool)
         ratio = ke[sel] / se[sel] if sel.any() else np.array([np.nan])
+        pre = sel[: pk + 1]
+        ratio_pk = ke[: pk + 1][pre] / se[: pk + 1][pre] if pre.any() else np.array([np.nan])
         if self.progress:
             self._progress(wall, 1.0, final=True)
         return LabResult(history=hist, peak_load=float(tr.peak), peak_index=pk,
@@ -491,7 +498,8 @@ class LabTest:
                          gauges_at_peak={g.name: float(hist[g.name][pk]) for g in self.gauges},
                          unload_index=tr.unload_index, stopped=stopped,
                          ke_se_max=float(np.max(ratio)), ke_se_mean=float(np.mean(ratio)),
-                         steps=sim.step - step0, wall_s=wall, failed_at_end=failed_clusters(sim))
+                         steps=sim.step - step0, wall_s=wall, failed_at_end=failed_clusters(sim),
+                         ke_se_max_to_peak=float(np.max(ratio_pk)))
 
     def _progress(self, wall: float, done: float, final: bool = False) -> None:
         tr = self.tracker

@@ -3,17 +3,22 @@
 // An L x W rectangle, lower-left corner at (0, 0), meshed structured (transfinite, right
 // triangles of legs about h). The column L/2 - h/2 < x < L/2 + h/2 is one cluster wide: the
 // weakened zone where the crack localises, so the crack band is exactly one cluster wide (h)
-// for every h.
+// for every h. With irregular = 1 the three surfaces are meshed unstructured instead
+// (Frontal-Delaunay, near-equilateral triangles of size h in every orientation): the weak
+// column is then about one cluster wide and the crack has to find its way through clusters
+// whose edges are not aligned with it.
 //
 // Parameters (gmsh -setnumber NAME VALUE, or mdemfx.mesh.generate(params=...)), SI units:
 //   L, W   length and width [m]                   (0.04, 0.01)
 //   h      cluster size [m]                        (0.001)
+//   irregular  0 structured, 1 unstructured        (0)
 //
 // Physical groups: Surfaces "bulk" (1), "weak" (2); Curves "left" (1) x = 0, "right" (2)
 // x = L; Points "corner" (1) = (0, 0).
 If(!Exists(L)) L = 0.04; EndIf
 If(!Exists(W)) W = 0.01; EndIf
 If(!Exists(h)) h = 0.001; EndIf
+If(!Exists(irregular)) irregular = 0; EndIf
 x1 = L / 2 - h / 2;
 x2 = L / 2 + h / 2;
 Point(1) = {0, 0, 0, h};
@@ -38,16 +43,24 @@ nx = Round(x1 / h);
 If(nx < 1) nx = 1; EndIf
 ny = Round(W / h);
 If(ny < 1) ny = 1; EndIf
-Transfinite Curve{1, 3, 5, 7} = nx + 1;
-Transfinite Curve{2, 6} = 2;
-Transfinite Curve{4, 8, 9, 10} = ny + 1;
+If(irregular == 0)
+  Transfinite Curve{1, 3, 5, 7} = nx + 1;
+  Transfinite Curve{2, 6} = 2;
+  Transfinite Curve{4, 8, 9, 10} = ny + 1;
+EndIf
 Curve Loop(1) = {1, 9, 7, 8};
 Plane Surface(1) = {1};
 Curve Loop(2) = {2, 10, 6, -9};
 Plane Surface(2) = {2};
 Curve Loop(3) = {3, 4, 5, -10};
 Plane Surface(3) = {3};
-Transfinite Surface{1, 2, 3};
+If(irregular == 0)
+  Transfinite Surface{1, 2, 3};
+Else
+  Mesh.Algorithm = 6;
+  Mesh.MeshSizeMin = h;
+  Mesh.MeshSizeMax = h;
+EndIf
 Physical Surface("bulk", 1) = {1, 3};
 Physical Surface("weak", 2) = {2};
 Physical Curve("left", 1) = {8};

@@ -155,6 +155,50 @@ def test_discrete_transition_fails_the_contacts_crossed(direction, intact):
     assert np.count_nonzero(sim.K6[0]) == 1 and sim.K6[0, intact] == k_before[intact]
 
 
+def test_rotating_crack_returns_every_principal_stress():
+    """Rankine softening on the current σ₁ direction: after onset in x, a stress state that
+    is tensile in y is returned to f_t(κ) too, and the crack normal follows it. (A crack
+    normal fixed at onset would leave σ_yy = 1.2 f_t untouched: stress locking.)"""
+    sim = single([[0, 0], [0, 0]], Strength(f_t=FT, H=HS, h_c=HE))
+    u0 = np.zeros((3, 2))
+    sim.set_state(u0, np.array([[1.2 * FT, 0.0, 0.0]]))
+    assert sim.state[0] == kf.SOFTENING and np.allclose(np.abs(sim.crack_normal[0]), [1, 0])
+    k1 = sim.kappa[0, 0]
+    assert k1 > 0
+    assert sim.cluster_stress()[0, 0] == pytest.approx(sim.ft_eff[0] - sim.H_eff[0] * k1,
+                                                       rel=1e-9)
+    d1 = sim.dissipation[0, 0]
+    sim.set_state(u0, np.array([[0.0, 1.2 * FT, 0.3 * FT]]))
+    s = sim.cluster_stress()[0]
+    s1 = 0.5 * (s[0] + s[1]) + math.hypot(0.5 * (s[0] - s[1]), s[2])
+    k2 = sim.kappa[0, 0]
+    assert k2 > k1 and sim.dissipation[0, 0] > d1
+    assert s1 == pytest.approx(sim.ft_eff[0] - sim.H_eff[0] * k2, rel=1e-9)
+    # The crack normal is the σ₁ direction of the last return.
+    n = sim.crack_normal[0]
+    th = 0.5 * math.atan2(2 * 0.3, 0.0 - 1.2)
+    assert abs(abs(n[0] * math.cos(th) + n[1] * math.sin(th)) - 1.0) < 1e-6
+
+
+def test_discrete_cluster_carries_no_tension_across_the_crack():
+    """Pulled in x far past the transition, the discrete cluster's stress across the crack
+    stays at zero: the failed contacts are open and the kept one (12° off the crack plane,
+    so it is stretched by the opening) yields at the tension it had at the transition,
+    its work booked as dissipation (energy still closes)."""
+    sim = single([[RATE, 0], [0, 0]], Strength(f_t=FT, H=HS, h_c=HE))
+    eps, sig, res = pull(sim, (FT / C11 + FT / HS) * 4.0 / RATE, every=50)
+    assert sim.state[0] == kf.DISCRETE
+    e = sim.intact[0]
+    cap = sim._jfn0[0, e]
+    assert cap >= 0.0
+    assert sim.f[0, e] <= cap + 1e-9 * abs(cap) + 1e-12
+    # Opening after the transition: 3 κ_c of strain. An elastic kept contact would carry
+    # K̄_ee × its stretch; the cluster stress would grow with the opening.
+    assert abs(sig[-1, 0]) < 1e-3 * FT
+    assert np.max(np.abs(sig[len(sig) // 2:, 0])) < 1e-3 * FT
+    assert energy_closure(res.history)["max_abs_error"] < 1e-3
+
+
 def test_bad_input():
     with pytest.raises(InputError, match="f_t"):
         Strength(f_t=-1.0, H=HS, h_c=HE)
@@ -235,7 +279,7 @@ def test_same_result_on_one_and_two_threads():
 def test_tension_strip_quick(tmp_path):
     """The workflow, quick: regularised dissipation per crack area within 1 % of G_f for
     h = 2, 1, 0.5 mm; without regularisation it scales with h/h_c (the mesh dependence);
-    energy closes to 2 %; outputs exist."""
+    unstructured meshes open fully; energy closes to 2 %; outputs exist."""
     import workflows.tension_strip as ts
 
     s = ts.run(tmp_path / "strip", quick=True, progress=False)
@@ -247,6 +291,15 @@ def test_tension_strip_quick(tmp_path):
     assert all(v < 0.05 for v in s["post_peak_max_deviation_vs_finest"].values())
     for r in s["regularised"].values():
         assert r["n_discrete"] >= 1 and r["dissipated_outside_band"] < 1e-6 * r["G_num"]
+    # Unstructured meshes: the crack opens through clusters in every orientation (no band
+    # locking: the load goes to zero) and the discrete clusters dissipate G_f; neighbours in
+    # series with the band soften part of the way first (reported, < 40 % here).
+    assert len(s["irregular"]) == 2
+    for r in s["irregular"].values():
+        assert r["final_over_peak_load"] < 0.01
+        assert r["G_discrete"] == pytest.approx(ts.GF, rel=0.02)
+        assert 0.0 <= r["G_partly_softened"] < 0.4 * ts.GF
+        assert r["energy_closure_max"] < 0.02
     for name in ("summary.json", "objectivity.csv", "load_elongation.png"):
         assert (tmp_path / "strip" / name).stat().st_size > 0
     assert list((tmp_path / "strip").glob("strip_*.xdmf"))

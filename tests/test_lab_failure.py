@@ -163,7 +163,9 @@ def test_three_point_bend_failure_quick(tmp_path):
     assert s["cmod_at_peak"] > 0
     assert s["energy_closure_max"] < 5e-3
     assert s["lefm"]["peak_over_P_lefm"] == pytest.approx(s["peak_force"] / s["lefm"]["P_lefm"])
-    assert abs(s["objectivity"]["h6mm"]["peak_rel_diff_vs_finest"]) < 0.25
+    assert abs(s["objectivity"]["h6mm"]["peak_rel_diff_vs_finest"]) < 0.05
+    assert 0.5 < s["lefm"]["peak_over_P_lefm"] < 1.0      # W/l_ch = 0.8: well below LEFM
+    assert main["ke_over_se_max_to_peak"] < 0.05
     for name in ("summary.json", "force_cmod.png", "force_cmod_meshes.png", "meshes_overlaid.png",
                  "crack_h3mm.png", "loading_h3mm.xdmf", "history_h6mm.csv"):
         assert (tmp_path / name).stat().st_size > 100, name

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from mdemfx.clusters import geometry
-from mdemfx.engine import Simulation
+from mdemfx.engine import Damping, Simulation
 from mdemfx.fracture import specimens as sp
 from mdemfx.loading import Gauge, LabTest
 from mdemfx.material import Material
@@ -60,9 +60,14 @@ T = 26 * MM
 ARC = 30.0
 F_T = 7 * MPA
 H_VALUES = [10 * MPA, 20 * MPA, 40 * MPA, 60 * MPA, 80 * MPA, 100 * MPA]
-ROCK = Material.isotropic(10e9, 0.25, 2500.0, plane="stress", name="rock")
+E, NU, RHO = 10e9, 0.25, 2500.0
+ROCK = Material.isotropic(E, NU, RHO, plane="stress", name="rock")
 LOAD_TRANSITS = (60, 60)  # failure runs: time to 1.3 x the first-tension load, in wave transits
 UNLOAD_AT = 0.5     # unload when the load has fallen to this fraction of the peak
+#: Mass-proportional damping as a fraction of critical for the disc's lowest compression
+#: mode ω_b ≈ π c_p / D (not Cundall's local damping, whose force α|F| arrests the opening
+#: of a band wherever a cluster turns discrete; see three_point_bend).
+DAMPING_RATIO = 0.1
 H_C = 1 * MM        # band width at which H is given (the paper's 1 mm clusters of §4.2)
 
 #: Filled by :func:`run`.
@@ -141,6 +146,12 @@ def hybrid_start(sim, start: dict, v: float, ramp: float, margin: float = 0.99) 
     return out
 
 
+def damping() -> Damping:
+    """Viscous damping ``c = 2 ζ ω_b``, ``ω_b = π c_p/(2R)`` (ζ = :data:`DAMPING_RATIO`)."""
+    c_p = np.sqrt(E / (RHO * (1 - NU ** 2)))
+    return Damping(viscous=2.0 * DAMPING_RATIO * np.pi * c_p / (2 * R))
+
+
 def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, series=None,
               start: dict | None = None, unload_at: float | None = None):
     """One velocity-controlled test; ``start`` (the FEM jaw field, :func:`jaw_stiffness`):
@@ -166,7 +177,7 @@ def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, 
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
     test = LabTest(sim, load_groups=["load_top"], load_direction=(0, -1), gauges=gauges,
-                   unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0, chunk_steps=100, name="brazilian",
+                   unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0, chunk_steps=100, damping=damping(), name="brazilian",
                    progress=progress, on_chunk=frame)
     t_left = max_time - (sim.time if hyb is not None else 0.0)
     res = test.run(t_left)
@@ -307,7 +318,7 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
 
     # Loading: closure rate such that 1.3 × the elastic first-tension load takes ≈ 20 (quick)
     # or 40 wave transits.
-    c_p = np.sqrt(10e9 / (2500.0 * (1 - 0.25 ** 2)))
+    c_p = np.sqrt(E / (RHO * (1 - NU ** 2)))
     transits = LOAD_TRANSITS if failure else (20, 40)
     t_load = (transits[0] if quick else transits[1]) * 2 * R / c_p
     u_end = 1.3 * jaw["P_first_tension"] / jaw["stiffness"]
@@ -421,6 +432,7 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
         "energy_closure_max": (max(r["energy_closure"]["max_abs_error"] for r in runs.values())
                                if failure else None),
         "ke_over_se_max": max(r["ke_over_se_max"] for r in runs.values()),
+        "ke_over_se_max_to_peak": max(r["ke_over_se_max_to_peak"] for r in runs.values()),
         "failure": "on" if failure else "off: P_min, K_IC, crack pictures need cluster failure "
                    "(mdemfx.failure.FractureSimulation); run with --failure",
         "wall_s": time.perf_counter() - t0,

@@ -24,6 +24,12 @@ Per cluster size h (quick: 2, 1, 0.5 mm; full: 4, 2, 1, 0.5, 0.25 mm), two runs:
 Each run records the energy balance (external work = strain + kinetic + damping +
 dissipated) every history row; its largest closure error goes into ``summary.json``.
 
+**Irregular meshes** (quick: 2, 1 mm; full: 2, 1, 0.5, 0.25 mm; regularised): the same strip
+meshed unstructured (``irregular = 1``), the weak column about one cluster wide. The crack
+must open through clusters in every orientation (no band locking: the load goes to zero);
+the discrete clusters dissipate G_f, but neighbours in series with the band soften part of
+the way before the band takes over, and that energy is reported separately.
+
 Outputs (``results/tension_strip``): ``summary.json``, ``objectivity.csv``, one
 ``curve_<label>.csv`` per run, ``load_elongation.png`` (regularised and not, overlaid),
 ``energy_<label>.png`` of the finest regularised run, ``strip_<label>.xdmf`` (time series of
@@ -72,19 +78,19 @@ def strengths(regularize: bool) -> dict[str, Strength]:
 
 
 def strip_run(h: float, regularize: bool, *, duration: float, elongation: float,
-              viscous: float, progress: bool, xdmf=None) -> dict:
+              viscous: float, progress: bool, xdmf=None, irregular: bool = False) -> dict:
     """One strip: load at constant end velocity until the crack is through and the load gone.
 
     Returns a dict with the history columns of interest, the dissipated energy per crack area,
     the energy closure and the run time.
     """
-    mesh = mesh_from_geo(GEO, {"L": L, "W": W, "h": h})
+    mesh = mesh_from_geo(GEO, {"L": L, "W": W, "h": h, "irregular": int(irregular)})
     v = elongation / duration
     model = Model(mesh, ROCK, [Fixed("left", "x"), Fixed("corner", "y"),
                                Velocity("right", "x", v, ramp=0.05 * duration)])
     sim = FractureSimulation(model, strengths(regularize))
     weak = mesh.cells_in("weak")
-    label = f"h{h * 1e3:g}mm_{'reg' if regularize else 'noreg'}"
+    label = f"h{h * 1e3:g}mm_{'reg' if regularize else 'noreg'}{'_irregular' if irregular else ''}"
     damping = Damping(viscous=viscous)
     dt = sim.stage_dt(damping)
     n_total = int(math.ceil(duration / dt))
@@ -124,6 +130,10 @@ def strip_run(h: float, regularize: bool, *, duration: float, elongation: float,
     D = sim.dissipated_energy()
     area = W * model.thickness
     out_of_band = float(np.delete(sim.dissipation.sum(axis=1), weak).sum())
+    disc = sim.state == DISCRETE
+    # The discrete clusters' share, and what clusters that softened and unloaded again
+    # (on an irregular mesh: a neighbour in series with the band) dissipated.
+    D_disc = float(sim.dissipation[disc].sum())
     force = h_np["reaction_right_x"]
     elong = h_np["u_right_x"]
     ke = h_np["kinetic_energy"]
@@ -133,6 +143,8 @@ def strip_run(h: float, regularize: bool, *, duration: float, elongation: float,
         "steps": sim.step, "dt": dt, "wall_s": time.perf_counter() - t_wall,
         "dissipated": D, "G_num": D / area, "G_f": GF,
         "rel_error": D / area / GF - 1.0, "dissipated_outside_band": out_of_band,
+        "G_discrete": D_disc / area, "G_partly_softened": (D - D_disc) / area,
+        "final_over_peak_load": float(force[-1] / force.max()),
         "peak_stress": float(force.max()) / area,
         "n_discrete": int(np.count_nonzero(sim.state == DISCRETE)),
         "n_failed": int(np.count_nonzero(sim.fail_step >= 0)), "n_weak": int(weak.size),
@@ -200,6 +212,22 @@ def run(out: str | Path = "results/tension_strip", quick: bool = False, progress
                       f"energy closure {r['energy_closure_max']:.2e}, {r['wall_s']:.1f} s",
                       file=sys.stderr, flush=True)
 
+    # The same, regularised, on unstructured meshes (the weak column about one cluster wide):
+    # the band has to find its way through clusters whose edges are not aligned with it.
+    irr_runs = []
+    for h in sizes[:-1] if quick else sizes[1:]:
+        r = strip_run(h, True, duration=duration, elongation=elongation, viscous=viscous,
+                      progress=progress, irregular=True)
+        irr_runs.append(r)
+        io.write_csv(res_dir / f"curve_{r['label']}.csv",
+                     {"elongation_m": r["elongation"], "force_N": r["force"]})
+        if progress:
+            print(f"[tension_strip] {r['label']}: {r['n_clusters']} clusters, D/(W t) = "
+                  f"{r['G_num']:.2f} J/m² (error {100 * r['rel_error']:+.2f} %; discrete "
+                  f"clusters {r['G_discrete']:.2f}, partly softened {r['G_partly_softened']:.2f}),"
+                  f" final/peak load {r['final_over_peak_load']:.4f}", file=sys.stderr,
+                  flush=True)
+
     reg_runs = [r for r in runs if r["regularize"]]
     noreg_runs = [r for r in runs if not r["regularize"]]
     cols = {k: [r[k] for r in runs] for k in (
@@ -249,14 +277,22 @@ def run(out: str | Path = "results/tension_strip", quick: bool = False, progress
                                                            "rel_error", "peak_stress",
                                                            "energy_closure_max", "wall_s")}
                             for r in noreg_runs},
+        "irregular": {r["label"]: {k: r[k] for k in ("h", "n_clusters", "G_num", "rel_error",
+                                                     "G_discrete", "G_partly_softened",
+                                                     "final_over_peak_load", "n_discrete",
+                                                     "n_failed", "peak_stress",
+                                                     "energy_closure_max", "wall_s")}
+                      for r in irr_runs},
         "max_rel_error_regularised": float(max(abs(r["rel_error"]) for r in reg_runs)),
         "G_over_Gf_not_regularised": [r["G_num"] / GF for r in noreg_runs],
         "h_over_hc_not_regularised": [r["h"] / HC for r in noreg_runs],
         "post_peak_max_deviation_vs_finest": dev,
-        "energy_closure_max": float(max(r["energy_closure_max"] for r in runs)),
+        "energy_closure_max": float(max(r["energy_closure_max"] for r in runs + irr_runs)),
         "note": "G_num = dissipated energy / (W t); without regularisation the band dissipates "
                 "h gamma_f = (h/h_c) G_f; post-peak deviation: largest |F - F_finest| / (f_t W t) "
-                "beyond 1.05 x the peak elongation",
+                "beyond 1.05 x the peak elongation; irregular: unstructured meshes, G_discrete "
+                "the discrete clusters' share, G_partly_softened that of clusters that softened "
+                "and unloaded again (neighbours in series with the band)",
         "wall_s": time.perf_counter() - t0,
     })
     io.write_summary(res_dir / "summary.json", summary)

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdemfx.engine import Simulation
+from mdemfx.engine import Damping, Simulation
 from mdemfx.fracture import specimens as sp
 from mdemfx.loading import Gauge, LabTest
 from mdemfx.material import Material
@@ -50,6 +50,11 @@ E, NU, RHO = 10e9, 0.25, 2500.0
 F_T, H_SOFT, H_C = 5.1 * MPA, 40 * MPA, 1 * MM
 ROCK = Material.isotropic(E, NU, RHO, plane="stress", name="berea")
 LOAD_PERIODS = (12, 24)  # loading time in flexural periods T1, quick and full (rate study: README)
+#: Mass-proportional damping, as a fraction of critical for the first flexural mode. Not
+#: Cundall's local damping: its force, α × the unbalanced force, is large wherever a
+#: cluster turns discrete and arrests the opening of the band there (the load rose by up to
+#: 20 % at each transition); a viscous force ρ c v is the same on every mesh.
+DAMPING_RATIO = 0.1
 
 #: Filled by :func:`run`.
 summary: dict = {}
@@ -141,6 +146,11 @@ def flexural_period() -> float:
     return 2 * np.pi / ((np.pi / S) ** 2 * np.sqrt(E * I / (RHO * B * W)))
 
 
+def damping() -> Damping:
+    """Viscous damping ``c = 2 ζ ω₁`` (ζ = :data:`DAMPING_RATIO`, ω₁ the first flexural mode)."""
+    return Damping(viscous=2.0 * DAMPING_RATIO * 2.0 * np.pi / flexural_period())
+
+
 def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, series=None,
               hybrid: bool = True, regularize: bool = True) -> dict:
     """One velocity-controlled test on ``mesh`` (hybrid start from the FEM field with
@@ -181,7 +191,8 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
     test = LabTest(sim, load_groups=["load"], load_direction=(0, -1), gauges=gauges,
-                   unload_at=0.5, chunk_steps=200, name=f"three_point_bend {mesh.n_cells}",
+                   unload_at=0.5, chunk_steps=200, damping=damping(),
+                   name=f"three_point_bend {mesh.n_cells}",
                    progress=progress, on_chunk=frame)
     res = test.run(max_time - sim.time)
     return {"result": res, "sim": sim, "at_unload": at_unload, "hybrid": hyb,
@@ -334,6 +345,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
         "energy_closure_max": (max(r_["energy_closure"]["max_abs_error"] for r_ in runs.values())
                                if failure else None),
         "ke_over_se_max": max(r_["ke_over_se_max"] for r_ in runs.values()),
+        "ke_over_se_max_to_peak": max(r_["ke_over_se_max_to_peak"] for r_ in runs.values()),
         "failure": "on" if failure else "off: peak force, CMOD at peak and crack length need "
                    "cluster failure (mdemfx.failure.FractureSimulation); run with --failure",
         "wall_s": time.perf_counter() - t0,

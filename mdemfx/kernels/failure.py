@@ -14,10 +14,14 @@ Per cluster ``c`` (shared/MDEM.md §5, the paper's Eqs. 7 and 8):
   ``f ← f − K̄ Δuᵖ``, i.e. ``σ ← σ − C Δεᵖ`` with ``C = Mᵀ K̄ M/(A t)``; everything is done
   with the cluster's own ``M`` and ``K̄``, so any ``C`` works.
 
-  - Tension (fixed crack): the crack normal ``n`` is the σ₁ direction at onset;
-    ``F_t = σ_nn − f_tᵉ(κ)``, ``f_tᵉ(κ) = f_tᵉ − Hᵉ κ``, associated flow ``∂F/∂σ = n ⊗ n``,
-    ``Δλ = F_t / (mᵀ C m − Hᵉ)`` (softening; ``mᵀ C m ≥ Eₙ > Hᵉ`` by the snap-back guard), ``κ += Δλ`` (the plastic strain across the crack). Past
-    ``κ_c = f_tᵉ / Hᵉ`` the strength is zero.
+  - Tension (Rankine, rotating crack): ``F_t = σ₁ − f_tᵉ(κ)``, ``f_tᵉ(κ) = f_tᵉ − Hᵉ κ``,
+    associated flow ``∂F/∂σ = n₁ ⊗ n₁`` on the *current* σ₁ direction ``n₁`` (the crack
+    normal ``cn``: the direction of the last return), ``Δλ = F_t / (mᵀ C m − Hᵉ)``
+    (softening; ``mᵀ C m ≥ Eₙ > Hᵉ`` by the snap-back guard), ``κ += Δλ`` (the plastic
+    strain across the crack). Past ``κ_c = f_tᵉ / Hᵉ`` the strength is zero. ``f_tᵉ``,
+    ``Hᵉ`` and the width ``hᵉ`` are fixed at onset (the σ₁ direction then). A fixed crack
+    normal was tried first: it lets the shear-retained stress grow across the other planes
+    (stress locking), and the notched beam's band hardened and spread.
   - Shear: perfectly plastic Mohr–Coulomb (no cohesion softening), flow ``∂G/∂σ`` with
     dilation angle ψ (ψ = 0: isochoric), ``Δλ = F_s / (aᵀ C g)``, ``κ_s += Δλ`` (the plastic
     maximum engineering shear strain ``εᵖ₁ − εᵖ₂`` for ψ = 0). Applied after the tension
@@ -26,13 +30,15 @@ Per cluster ``c`` (shared/MDEM.md §5, the paper's Eqs. 7 and 8):
   two contacts crossed by the crack plane (all but the one most parallel to it) fail into
   smooth joints (:func:`.laws.smooth_joint`: compression only, Coulomb friction μ) with
   normal ``±n``, ``k_n = K̄_ee``, ``k_s = ratio · k_n``, measured from the state at the
-  transition; the third contact stays with its diagonal stiffness only. The joint forces take
+  transition; the third contact stays with its diagonal stiffness only, its tension capped at
+  what it carried at the transition (:func:`intact_contact`: no band locking on unstructured
+  meshes). The joint forces take
   the failed contacts' forces split along the joint, so the forces on the particles do not
   jump at the transition; the change of stored energy is booked as dissipation.
 
 Dissipation per cluster ``diss`` (nc, 3) [J]: 0 tension softening ``∫ f_t(κ) dκ A t``, 1 shear
-plasticity ``σ:Δεᵖ A t``, 2 discrete contacts (friction, opening, the transition): work of
-their forces minus the change of their stored energy.
+plasticity ``σ:Δεᵖ A t``, 2 discrete contacts (friction, opening, the transition, the yield of the
+intact contact): work of their forces minus the change of their stored energy.
 
 All writes are to the cluster's own rows; results do not depend on the thread count.
 """
@@ -97,6 +103,30 @@ def softening_dissipation(ft: float, He: float, k0: float, k1: float) -> float:
     a = k0 if k0 < kc else kc
     b = k1 if k1 < kc else kc
     return ft * (b - a) - 0.5 * He * (b * b - a * a)
+
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def intact_contact(f_trial: float, f_cap: float, k: float) -> tuple[float, float]:
+    """The contact a discrete cluster keeps: elastic, its tension capped at ``f_cap``.
+
+    The cracked cluster keeps the contact about parallel to the crack (MDEM.md §5), but on an
+    unstructured mesh that contact still has a component across the crack, and with shared
+    particles an elastic one would carry an ever larger tension as the crack opens: the band
+    locks and the load never drops. The kept contact therefore stays elastic in compression
+    and up to the tension it carried at the transition (``f_cap ≥ 0``), and yields (no
+    hardening) beyond it: a crack-parallel bridge, never a crack-crossing one.
+
+    Args:
+        f_trial: trial normal force ``f + K̄_ee Δu`` [N] (tension positive).
+        f_cap: tension cap [N]; k: the contact's stiffness K̄_ee [N/m].
+
+    Returns:
+        (force [N], energy dissipated by the yield in this increment [J]:
+        ``f_cap (f_trial − f_cap)/k``).
+    """
+    if f_trial > f_cap:
+        return f_cap, f_cap * (f_trial - f_cap) / k
+    return f_trial, 0.0
 
 
 @nb.njit(inline="always", cache=True, error_model="numpy")
@@ -202,7 +232,7 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
                     ) -> tuple[float, float, float]:
     """Check the strength of cluster c at trial forces f and return them to it (see module)."""
     sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
-    # Tension cut-off: onset (fixed crack normal from σ₁) or softening on the fixed normal.
+    # Tension cut-off: onset (f_tᵉ, Hᵉ, hᵉ from the σ₁ direction then), then softening.
     if tflag[c] == 0:
         s1, s2, nx, ny = principal(sxx, syy, sxy)
         if s1 >= sp[c, P_FTLO]:
@@ -222,27 +252,34 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
                     fail_step[c] = step
                     fail_time[c] = t_now
     if tflag[c] == 1:
-        nx = cn[c, 0]
-        ny = cn[c, 1]
-        m0 = nx * nx
-        m1 = ny * ny
-        m2 = 2.0 * nx * ny
-        snn = m0 * sxx + m1 * syy + m2 * sxy
-        k = kap[c, 0]
-        ft_k = softening_strength(cft[c], cHe[c], k)
-        if snn > ft_k:
+        # Rankine return on the current σ₁ direction (a rotating crack): no principal stress
+        # of a softening cluster may exceed f_t(κ). A crack normal fixed at onset would let
+        # the stress across other planes grow without bound (stress locking: a band that
+        # hardens and spreads). Iterated: exact in one pass for an isotropic C (C n⊗n is
+        # coaxial with n⊗n), a few passes for an anisotropic one.
+        for _it in range(4):
+            s1, s2, nx, ny = principal(sxx, syy, sxy)
+            k = kap[c, 0]
+            ft_k = softening_strength(cft[c], cHe[c], k)
+            if s1 <= ft_k * (1.0 + 1e-12) + 1e-12 * cft[c]:
+                break
+            cn[c, 0] = nx
+            cn[c, 1] = ny
+            m0 = nx * nx
+            m1 = ny * ny
+            m2 = 2.0 * nx * ny
             u0, u1, u2 = _mv(M9, c, m0, m1, m2)
             q0, q1, q2 = _kmul(K6, c, u0, u1, u2)
             mCm = (u0 * q0 + u1 * q1 + u2 * q2) / At[c]
             kc = cft[c] / cHe[c]
-            # F = σ_nn − Δλ mᵀCm − (f_t − Hᵉ(κ + Δλ)) = 0; mᵀCm > Hᵉ (the snap-back guard),
+            # F = σ₁ − Δλ mᵀCm − (f_t − Hᵉ(κ + Δλ)) = 0; mᵀCm > Hᵉ (the snap-back guard),
             # else the strength drops at once.
             denom = mCm - cHe[c]
             dl = 0.0
             if k < kc:
-                dl = (snn - ft_k) / denom if denom > 1e-12 * mCm else kc - k
+                dl = (s1 - ft_k) / denom if denom > 1e-12 * mCm else kc - k
             if k + dl >= kc:
-                dl = snn / mCm          # the strength is zero from κ_c on
+                dl = s1 / mCm          # the strength is zero from κ_c on
             f0 -= dl * q0
             f1 -= dl * q1
             f2 -= dl * q2
@@ -326,6 +363,8 @@ def _to_discrete(c: int, pos: np.ndarray, X0: np.ndarray, tri: np.ndarray, K6: n
         kee = K6[c, e]
         if e == best:
             e_after += 0.5 * f[c, e] * f[c, e] / kee
+            # Its tension cap (see intact_contact): the tension it carries now, if any.
+            jfn0[c, e] = f[c, e] if f[c, e] > 0.0 else 0.0
             continue
         a = tri[c, e]
         b = tri[c, (e + 1) % 3]
@@ -418,7 +457,8 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
             effective f_t [Pa], Hᵉ [Pa], width hᵉ [m]; kap (nc, 2) κ, κ_s; diss (nc, 3) [J].
         fail_step, disc_step (nc,) int64; fail_time, disc_time (nc,) [s]; intact (nc,) int8.
         jkn, jks, jfn0, jfn, jfs, ju0, jsgn, jslip (nc, 3), jstate (nc, 3) int8: the failed
-            contacts of discrete clusters, by local contact.
+            contacts of discrete clusters, by local contact; ``jfn0`` of the intact contact
+            holds its tension cap [N].
     """
     nc = tri.shape[0]
     dirpos = pos if corotational else X0
@@ -439,6 +479,15 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
             f0, f1, f2 = _return_mapping(c, X0, tri, K6, M9, At, S6, sp, f0, f1, f2, state,
                                          mode, tflag, cn, cft, cHe, che, kap, diss, fail_step,
                                          fail_time, step, t_now)
+        elif st == DISCRETE:
+            ie = intact[c]
+            if ie == 0:
+                f0, w = intact_contact(f0, jfn0[c, 0], K6[c, 0])
+            elif ie == 1:
+                f1, w = intact_contact(f1, jfn0[c, 1], K6[c, 1])
+            else:
+                f2, w = intact_contact(f2, jfn0[c, 2], K6[c, 2])
+            diss[c, 2] += w
         f[c, 0] = f0
         f[c, 1] = f1
         f[c, 2] = f2
