@@ -21,8 +21,10 @@ load: a 5 mm segment on top moving down at a prescribed velocity (a rigid flat p
    highest softening one). The loading rate (the closure to 1.3 × the LEFM peak in 12 (quick)
    or 24 flexural periods) was chosen from a rate study (README): faster loading raises the
    peak. Full: the same for 1, 1.5, 3 and 6 mm clusters (regularised H), peaks against the
-   1 mm run, curves overlaid, the 1 and 6 mm meshes drawn over each other (Fig. 13).
-   Quick: 3 mm clusters, 3 mm at the supports.
+   1 mm run, curves overlaid, the 1 and 6 mm meshes drawn over each other (Fig. 13), and
+   three more meshes (1.4, 1.6, 2 mm) for the scatter between meshes of about one size.
+   Quick: 3 mm clusters, 3 mm at the supports. Damping: mass-proportional, 10 % of critical
+   for the first flexural mode (:data:`DAMPING_RATIO`).
 
 Run: ``mdemfx run three_point_bend [--quick] [--failure] [--out DIR]``.
 """
@@ -222,11 +224,13 @@ def _overlay_meshes(path, meshes: dict) -> None:
 
 
 def run(out: str | Path = "results/three_point_bend", quick: bool = False, failure: bool = False,
-        progress: bool = True, sizes: list[float] | None = None, t_factor: float | None = None
-        ) -> dict:
+        progress: bool = True, sizes: list[float] | None = None, t_factor: float | None = None,
+        realisation_sizes: list[float] | None = None) -> dict:
     """The study. ``sizes``: cluster sizes above the notch [m] (failure; default quick [3 mm],
     full [1, 1.5, 3, 6] mm: the first is the reference of the objectivity check);
-    ``t_factor``: longest simulated time in loading times."""
+    ``t_factor``: longest simulated time in loading times; ``realisation_sizes``: more
+    meshes (failure, default full 1.4, 1.6, 2 mm, quick none) whose peaks are reported
+    against the first size's, outside the objectivity figure."""
     from mdemfx import io
     from mdemfx.failure import energy_closure
 
@@ -235,6 +239,8 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     if sizes is None:
         sizes = ([3 * MM] if quick else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM]) if failure else \
             [(3 if quick else 1) * MM]
+    if realisation_sizes is None:
+        realisation_sizes = [] if (quick or not failure) else [1.4 * MM, 1.6 * MM, 2 * MM]
     h_fine = sizes[0]
     mesh = build_mesh(h_fine, slit=True, quick=quick)
     el = elastic_checks(mesh, mesh)
@@ -312,6 +318,25 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
                        for tag, r_ in runs.items()}
         objectivity["max_abs_peak_rel_diff"] = float(max(
             abs(r_["peak_force"] / ref - 1) for r_ in runs.values()))
+        # Other mesh realisations near the sizes above: the scatter of the peak between
+        # meshes of about the same size (the band's path through the mesh), for comparison
+        # with its trend over the cluster size.
+        realisations = {}
+        for hf in (realisation_sizes or []):
+            m = build_mesh(hf, slit=True, quick=quick)
+            r = beam_test(m, failure, v, t_max, progress)
+            res = r["result"]
+            realisations[f"h{hf / MM:g}mm"] = {
+                "h_fine": hf, "n_clusters": m.n_cells, "peak_force": res.peak_load,
+                "peak_rel_diff_vs_finest": res.peak_load / ref - 1,
+                "crack_length": (r["at_unload"] or {}).get("crack_length"),
+                "steps": res.steps, "wall_s": res.wall_s}
+            if progress:
+                print(f"[three_point_bend] realisation h{hf / MM:g}mm: {m.n_cells} clusters, "
+                      f"peak {res.peak_load / 1e3:.3f} kN ({100 * (res.peak_load / ref - 1):+.1f} "
+                      f"% vs {sizes[0] / MM:g} mm)", file=sys.stderr, flush=True)
+        if realisations:
+            objectivity["other_realisations"] = realisations
         _overlay_meshes(res_dir / "meshes_overlaid.png",
                         {f"{sizes[0] / MM:g} mm": meshes[main_tag],
                          f"{sizes[-1] / MM:g} mm": meshes[f"h{sizes[-1] / MM:g}mm"]})
