@@ -169,3 +169,20 @@ def test_three_point_bend_failure_quick(tmp_path):
     for name in ("summary.json", "force_cmod.png", "force_cmod_meshes.png", "meshes_overlaid.png",
                  "crack_h3mm.png", "loading_h3mm.xdmf", "history_h6mm.csv"):
         assert (tmp_path / name).stat().st_size > 100, name
+
+
+def test_brazilian_trends_two_H_quick(tmp_path):
+    """Two H on the quick disc: both split; the softer-softening disc (lower H) has the
+    higher σ_t and K_IC, and at each disc's P_max strain the higher-H crack is as long or
+    longer (the paper's trends, Table 1 and Fig. 11)."""
+    s = bz.run(tmp_path, quick=True, failure=True, progress=False, hs=[40e6, 100e6],
+                compare=False, end_factor=3.0)
+    rows = {r["H_MPa"]: r for r in s["table"]}
+    assert all("P_max_kN" in rows[h] and "K_IC_MPa_sqrt_m" in rows[h] for h in (40.0, 100.0))
+    assert rows[40.0]["sigma_t_MPa"] > rows[100.0]["sigma_t_MPa"]
+    assert rows[40.0]["K_IC_MPa_sqrt_m"] > rows[100.0]["K_IC_MPa_sqrt_m"]
+    tr = s["trends"]
+    assert tr["sigma_t_decreases_with_H"] and tr["K_IC_decreases_with_H"]
+    assert tr["crack_length_at_common_strains_increases_with_H"]
+    at40 = [a for a in tr["crack_length_at_common_strains"] if a["P_max_of_H_MPa"] == 40.0][0]
+    assert at40["crack_length_mm"][1] > at40["crack_length_mm"][0] + 10.0

@@ -23,6 +23,10 @@ two 30° arcs (``meshes/brazilian.geo``):
    to the same end strain for every H (``end_factor`` × the first-tension closure); the
    largest H (it splits soonest) also once from zero load (steps saved, peaks compared).
 
+The crack lengths are compared at common axial strains, those of each disc's P_max (by the
+end of the runs every disc that split is cracked through); the end strain is 6 × the
+first-tension closure, so that even H = 10 MPa splits.
+
 **Table 1** from each load curve: **P_max is the splitting load**, the first local maximum of
 the load once the first cluster has turned discrete (the central crack forms; the load drops
 or stays flat); **P_min** the lowest load after it before the load is back above P_max;
@@ -168,7 +172,13 @@ def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, 
               Gauge("diametral_strain", "gauge_right", (1, 0), minus="gauge_left",
                     scale=1 / (2 * R))]
 
+    centroids = mesh.points[mesh.triangles].mean(axis=1)
+    crack_rows: list[tuple[float, float]] = []
+
     def frame(s, test):
+        st_ = getattr(s, "state", None)
+        if st_ is not None:     # the crack length along the way (axial strain, length [m])
+            crack_rows.append((test.rows["axial_strain"][-1], crack_extent(centroids, st_)))
         if series is not None and len(test.rows["time"]) % 10 == 0:
             st = getattr(s, "state", None)
             cells = {"stress": s.cluster_stress()}
@@ -182,6 +192,7 @@ def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, 
     t_left = max_time - (sim.time if hyb is not None else 0.0)
     res = test.run(t_left)
     res.extra["hybrid"] = hyb
+    res.extra["crack_history"] = np.array(crack_rows).reshape(-1, 2)
     return sim, res
 
 
@@ -244,6 +255,13 @@ def table_row(res, H) -> dict:
     return row
 
 
+def crack_extent(centroids: np.ndarray, state: np.ndarray) -> float:
+    """Length of the crack along the loaded diameter: the y-extent of the discrete clusters
+    within R/4 of it [m] (0 before there is one)."""
+    near = (np.asarray(state) == 2) & (np.abs(centroids[:, 0]) < 0.25 * R)
+    return float(np.ptp(centroids[near, 1])) if near.any() else 0.0
+
+
 def crack_info(mesh, sim) -> dict:
     """Where the crack is: the discrete clusters (state 2) near the loaded diameter."""
     c = mesh.points[mesh.triangles].mean(axis=1)
@@ -260,7 +278,7 @@ def crack_info(mesh, sim) -> dict:
         near = disc & (np.abs(c[:, 0]) < 0.25 * R)
         if near.any():
             y = c[near, 1]
-            out["crack_length_mm"] = float(y.max() - y.min()) / MM
+            out["crack_length_mm"] = crack_extent(c, st) / MM
             out["crack_y_range_mm"] = [float(y.min()) / MM, float(y.max()) / MM]
     return out
 
@@ -329,13 +347,13 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
         Hs = [None]
     compare = failure if compare is None else (compare and failure)
     # Failure: to end_factor × the first-tension closure (ramp 0.1 t_end, so v·0.95 t_end).
-    end_factor = end_factor or (2.0 if quick else 3.0)
+    end_factor = end_factor or (2.0 if quick else 6.0)
     t_end = end_factor * t_load / (1.3 * 0.95) if failure else t_load
     todo = [(H, True) for H in Hs]
     h_cmp = max(Hs) if Hs[0] is not None else None     # the most brittle: it splits soonest
     if compare:
         todo.append((h_cmp, False))
-    table, runs, hists = [], {}, {}
+    table, runs, hists, crack_hist = [], {}, {}, {}
     for H, hybrid in todo:
         tag = "elastic" if H is None else f"H{H / MPA:g}" + ("" if hybrid else "_from_zero")
         with io.XdmfSeries(res_dir / f"loading_{tag}.xdmf", mesh.points, mesh.triangles) as xs:
@@ -349,6 +367,7 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
                         {"load [kN]": hists[tag]["load"] / 1e3}, "axial strain (closure / D)",
                         "load [kN]", title=f"Brazilian disc, {tag}")
         info = {**res.summary(), "velocity": v, "dt": sim.dt, "hybrid_start": hyb}
+        crack_hist[tag] = res.extra.get("crack_history")
         if H is not None:
             io.render_pyvista(res_dir / f"crack_{tag}.png", mesh.points, mesh.triangles,
                               np.asarray(sim.state, float),
@@ -414,6 +433,23 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
             return bool(np.all(np.diff([p[1] for p in pts]) <= 0)), [p[0] for p in pts]
 
         lens = [runs[f"H{r['H_MPa']:g}"]["crack"].get("crack_length_mm", 0.0) for r in by_h]
+        # The crack lengths at common strains: those of each split disc's P_max (by the end
+        # of the runs every disc that split is cracked through). Higher H: longer or equal,
+        # to a tolerance of 5 % of D (the cracks through the disc end 1–2 clusters apart).
+        def length_at(tag, eps):
+            ch = crack_hist[tag]
+            if not ch.size:
+                return 0.0
+            ch = ch[: int(np.argmax(ch[:, 0])) + 1]          # the loading branch
+            k = int(np.searchsorted(ch[:, 0], eps, side="right")) - 1
+            return float(ch[k, 1]) / MM if k >= 0 else 0.0
+
+        at_strains = [{"axial_strain": r["axial_strain_at_P_max"], "P_max_of_H_MPa": r["H_MPa"],
+                       "crack_length_mm": [length_at(f"H{q['H_MPa']:g}", r["axial_strain_at_P_max"])
+                                           for q in by_h]}
+                      for r in by_h if r.get("axial_strain_at_P_max") is not None]
+        tol = 0.05 * 2 * R / MM
+        ordered = [bool(np.all(np.diff(a["crack_length_mm"]) >= -tol)) for a in at_strains]
         st, st_h = falls("sigma_t_MPa")
         kic, kic_h = falls("K_IC_MPa_sqrt_m")
         pd_, pd_h = falls("P_first_discrete_kN")
@@ -421,7 +457,11 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
                   "K_IC_decreases_with_H": kic, "K_IC_defined_for_H_MPa": kic_h,
                   "P_first_discrete_decreases_with_H": pd_, "P_first_discrete_for_H_MPa": pd_h,
                   "crack_length_increases_with_H": bool(np.all(np.diff(lens) >= 0)),
-                  "crack_length_mm_by_H": lens, "H_MPa": [r["H_MPa"] for r in by_h]}
+                  "crack_length_mm_by_H": lens, "H_MPa": [r["H_MPa"] for r in by_h],
+                  "crack_length_at_common_strains": at_strains,
+                  "crack_length_at_common_strains_increases_with_H":
+                      bool(all(ordered)) if ordered else None,
+                  "crack_length_tolerance_mm": tol}
     summary.clear()
     summary.update({
         "R": R, "t": T, "arc_deg": ARC, "E": 10e9, "nu": 0.25, "plane": "stress", "f_t": F_T,
