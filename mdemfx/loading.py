@@ -296,7 +296,10 @@ class LabTest:
         reverse_steps: steps over which the velocity goes from +v to −v (0: at once).
         chunk_steps: steps between records and decisions.
         damping: damping of the dynamic stages (default Cundall's local α = 0.7: quasi-static
-            loading, the usual DEM choice; the kinetic energy is reported).
+            loading, the usual DEM choice; the kinetic energy is reported). With cluster
+            failure prefer a mass-proportional ``Damping(viscous=2 ζ ω₁)``: the local force
+            α|F| is large wherever a cluster turns discrete and arrests the opening of the
+            band there (measured in the notched beam: the load rose by up to 20 %).
         name: label of the progress lines.
         progress: True prints a line every ``progress_every`` s to stderr; a callable gets
             the line's values as a dict.

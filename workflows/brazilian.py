@@ -187,8 +187,9 @@ def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, 
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
     test = LabTest(sim, load_groups=["load_top"], load_direction=(0, -1), gauges=gauges,
-                   unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0, chunk_steps=100, damping=damping(), name="brazilian",
-                   progress=progress, on_chunk=frame)
+                   unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0,
+                   chunk_steps=100, damping=damping(), name="brazilian", progress=progress,
+                   on_chunk=frame)
     t_left = max_time - (sim.time if hyb is not None else 0.0)
     res = test.run(t_left)
     res.extra["hybrid"] = hyb
