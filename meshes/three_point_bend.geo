@@ -12,6 +12,14 @@
 //     crack for the FEM interaction integral (the paper models its notch that way too).
 // Clusters are about h_fine (Frontal-Delaunay: near equilateral) in the band
 // |x| <= w_fine/2 above the notch, where the crack runs, and grow to h over `grow` outside it.
+// With lattice = 1 (slit only) the region ahead of the notch is instead a structured lattice
+// of equilateral triangles of side h_fine (the paper's "equilateral triangular [clusters]
+// with sides equal to 1 mm in front of the notch"), one edge family vertical: a parallelogram
+// 2 m columns wide (m = round(w_fine / (sqrt(3) h_fine)), each column sqrt(3)/2 h_fine) and
+// n = round(lattice_height / h_fine) rows high, its bottom edge rising at 30 degrees through
+// the notch tip (the tip is its middle node), meshed transfinite so that every triangle is
+// equilateral. A vertical crack then runs up one column of triangles, whose width across the
+// crack is the same in every triangle: the crack band's width is exactly the column's.
 //
 // Parameters (gmsh -setnumber NAME VALUE, or mdemfx.mesh.generate(params=...)), SI units:
 //   L, W        beam length and depth [m]                                 (0.276, 0.0999)
@@ -25,6 +33,9 @@
 //   w_fine      width of that band [m]                                     (0.02)
 //   grow        distance over which the size goes from h_fine to h [m]     (W/4)
 //   h_contact   element size at the supports and the load segment [m]      (l_support/3)
+//   lattice     1: equilateral lattice ahead of the notch (slit only), 0: not (0)
+//   lattice_height  height of that lattice above the notch tip [m]          (0.06)
+//   h_notch     element size beside the notch, |x| <= w_fine/2 below the tip [m]  (h_fine)
 //
 // Physical groups (tags fixed, names are what mdemfx uses):
 //   Surface  "beam" (1)
@@ -52,12 +63,32 @@ If(!Exists(h_fine)) h_fine = 0.001; EndIf
 If(!Exists(w_fine)) w_fine = 0.02; EndIf
 If(!Exists(grow)) grow = W / 4; EndIf
 If(!Exists(h_contact)) h_contact = l_support / 3; EndIf
+If(!Exists(lattice)) lattice = 0; EndIf
+If(!Exists(lattice_height)) lattice_height = 0.06; EndIf
+If(!Exists(h_notch)) h_notch = h_fine; EndIf
 
-If(L <= 0 || W <= 0 || S <= 0 || a0 <= 0 || h <= 0 || h_fine <= 0 || w_fine <= 0 || grow <= 0 || h_contact <= 0)
-  Error("three_point_bend.geo: L, W, S, a0, h, h_fine, w_fine, grow and h_contact must be > 0");
+If(L <= 0 || W <= 0 || S <= 0 || a0 <= 0 || h <= 0 || h_fine <= 0 || w_fine <= 0 || grow <= 0 || h_contact <= 0 || h_notch <= 0)
+  Error("three_point_bend.geo: L, W, S, a0, h, h_fine, w_fine, grow, h_contact and h_notch must be > 0");
 EndIf
 If(S + l_support >= L || a0 >= W || notch_width < 0 || 2 * notch_width >= S - l_support || l_load >= L)
   Error("three_point_bend.geo: need S + l_support < L, a0 < W, 0 <= notch_width < (S - l_support)/2, l_load < L");
+EndIf
+If(lattice != 0 && lattice != 1)
+  Error("three_point_bend.geo: lattice must be 0 or 1");
+EndIf
+If(lattice == 1)
+  If(notch_width > 0)
+    Error("three_point_bend.geo: lattice = 1 needs the slit (notch_width = 0)");
+  EndIf
+  lat_c = h_fine * Sqrt(3) / 2;                        // column width
+  lat_m = Floor(w_fine / (2 * lat_c) + 0.5);           // columns either side of the tip
+  If(lat_m < 1)
+    lat_m = 1;
+  EndIf
+  lat_n = Floor(lattice_height / h_fine + 0.5);        // rows
+  If(lat_n < 1 || a0 - lat_m * h_fine / 2 <= 0 || a0 + lat_m * h_fine / 2 + lat_n * h_fine >= W - 2 * l_load || lat_m * lat_c >= S / 2 - l_support)
+    Error("three_point_bend.geo: the lattice (w_fine, lattice_height, h_fine) must fit between the bottom face and the loading segment and inside the span");
+  EndIf
 EndIf
 
 xs = S / 2;
@@ -117,14 +148,38 @@ Else
   Line(5) = {21, 4};
   Line(20) = {21, 20};   // the slit, mouth to tip
   Curve Loop(1) = {1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-  Plane Surface(1) = {1};
+  If(lattice == 1)
+    // The lattice: node (i, j) at P_BL + i (lat_c, h_fine / 2) + j (0, h_fine).
+    Point(30) = {-lat_m * lat_c, a0 - lat_m * h_fine / 2, 0, h_fine};
+    Point(31) = {lat_m * lat_c, a0 + lat_m * h_fine / 2, 0, h_fine};
+    Point(32) = {lat_m * lat_c, a0 + lat_m * h_fine / 2 + lat_n * h_fine, 0, h_fine};
+    Point(33) = {-lat_m * lat_c, a0 - lat_m * h_fine / 2 + lat_n * h_fine, 0, h_fine};
+    Line(30) = {30, 20};
+    Line(31) = {20, 31};
+    Line(32) = {31, 32};
+    Line(33) = {32, 33};
+    Line(34) = {33, 30};
+    Curve Loop(2) = {30, 31, 32, 33, 34};
+    Plane Surface(2) = {2};
+    Transfinite Curve{30, 31} = lat_m + 1;
+    Transfinite Curve{32, 34} = lat_n + 1;
+    Transfinite Curve{33} = 2 * lat_m + 1;
+    Transfinite Surface{2} = {30, 31, 32, 33} Left;
+    Plane Surface(1) = {1, 2};
+  Else
+    Plane Surface(1) = {1};
+  EndIf
   Curve{20} In Surface{1};
   Physical Curve("bottom", 1) = {1, 4, 5, 9};
   Physical Curve("notch", 7) = {20};
   Physical Point("notch_mouth", 10) = {21};
 EndIf
 
-Physical Surface("beam", 1) = {1};
+If(lattice == 1)
+  Physical Surface("beam", 1) = {1, 2};
+Else
+  Physical Surface("beam", 1) = {1};
+EndIf
 Physical Curve("support_left", 2) = {2, 3};
 Physical Curve("support_right", 3) = {7, 8};
 Physical Curve("load", 4) = {12, 13};
@@ -135,8 +190,8 @@ Physical Point("load_point", 2) = {9};
 Physical Point("support_left_point", 3) = {12};
 Physical Point("support_right_point", 4) = {13};
 
-// Size: h_fine in the band above the notch, h_contact at the supports and the load, h
-// elsewhere (the smallest wins).
+// Size: h_fine in the band above the notch, h_notch beside the notch below its tip,
+// h_contact at the supports and the load, h elsewhere (the smallest wins).
 Field[1] = Box;
 Field[1].VIn = h_fine;
 Field[1].VOut = h;
@@ -169,8 +224,16 @@ Field[4].XMax = 2 * ll;
 Field[4].YMin = W - 2 * ll;
 Field[4].YMax = 2 * W;
 Field[4].Thickness = 4 * l_load;
+Field[6] = Box;
+Field[6].VIn = h_notch;
+Field[6].VOut = h;
+Field[6].XMin = -w_fine / 2;
+Field[6].XMax = w_fine / 2;
+Field[6].YMin = -W;
+Field[6].YMax = a0;
+Field[6].Thickness = grow;
 Field[5] = Min;
-Field[5].FieldsList = {1, 2, 3, 4};
+Field[5].FieldsList = {1, 2, 3, 4, 6};
 Background Field = 5;
 Mesh.MeshSizeExtendFromBoundary = 0;
 Mesh.MeshSizeFromPoints = 0;

@@ -100,6 +100,42 @@ def test_beam_mesh_groups(make_mesh):
     np.testing.assert_allclose(slit.points[plus].min(axis=0), [0, 0], atol=1e-15)
 
 
+@pytest.mark.parametrize("h_fine", [0.003, 0.006])
+def test_beam_lattice_ahead_of_the_notch(make_mesh, h_fine):
+    """lattice = 1: every triangle in the parallelogram ahead of the tip is equilateral with
+    side h_fine and one vertical edge, the tip is a lattice node (its middle bottom node), the
+    slit is still split, and the area is the beam's; bad parameters name what is allowed."""
+    from mdemfx.errors import MeshError
+
+    m = make_mesh("three_point_bend.geo", h=0.01, h_fine=h_fine, notch_width=0.0, lattice=1,
+                  h_notch=0.002)
+    c_w = h_fine * np.sqrt(3) / 2
+    ncol = round(0.02 / (2 * c_w))
+    p = m.points[m.triangles]
+    ctr = p.mean(axis=1)
+    # Inside the parallelogram: |x| < ncol c_w, above its bottom edge (30° through the tip).
+    yb = A0 + ctr[:, 0] * np.tan(np.pi / 6)
+    inside = (np.abs(ctr[:, 0]) < ncol * c_w) & (ctr[:, 1] > yb) & \
+        (ctr[:, 1] < yb + round(0.06 / h_fine) * h_fine)
+    assert inside.sum() == 2 * (2 * ncol) * round(0.06 / h_fine)
+    e = np.linalg.norm(p - np.roll(p, 1, axis=1), axis=2)
+    np.testing.assert_allclose(e[inside], h_fine, rtol=1e-9)
+    dx = np.abs(p[inside][:, :, 0] - np.roll(p[inside], 1, axis=1)[:, :, 0])
+    assert np.all((dx < 1e-9 * h_fine).sum(axis=1) == 1)       # one vertical edge each
+    tip = m.nodes_of("notch_tip")
+    np.testing.assert_allclose(m.points[tip], [[0, A0]], atol=1e-15)
+    at_tip = (m.triangles == tip[0]).any(axis=1)
+    assert (at_tip & inside).sum() == 3                          # the lattice's bottom row
+    plus, minus = m.nodes_of("notch_plus"), m.nodes_of("notch_minus")
+    assert np.intersect1d(plus, minus).size == 1
+    assert geometry(m.points, m.triangles).area.sum() == pytest.approx(L * W, rel=1e-12)
+    with pytest.raises(MeshError, match="slit"):
+        make_mesh("three_point_bend.geo", h=0.01, h_fine=h_fine, lattice=1)
+    with pytest.raises(MeshError, match="must fit"):
+        make_mesh("three_point_bend.geo", h=0.01, h_fine=h_fine, notch_width=0.0, lattice=1,
+                  lattice_height=0.09)
+
+
 # -- Brazilian disc: MDEM and FEM against Hondros ---------------------------------------------
 def _disc_pressure_model(mesh, p):
     # Self-equilibrated arc pressures; the centre pinned and the right gauge point on a roller
