@@ -3,8 +3,8 @@
 # Notched beam to failure in 50 lines
 
 A coarse version of the paper's three-point bend (``workflows/three_point_bend.py`` is the full
-study): 6 mm clusters, a 15 mm slit at mid-span, f_t = 5.1 MPa, H = 40 MPa given at a 1 mm
-band. The test starts from the FEniCSx field just below the first cluster's strength, loads
+study): 6 mm equilateral clusters ahead of a 15 mm slit at mid-span, f_t = 5.1 MPa, H = 40 MPa
+given at a 1 mm band. The test starts from the FEniCSx field just below the first cluster's strength, loads
 at a constant velocity, unloads at half the peak, and reports the peak, the crack above the
 notch and the energy balance. Run it with ``python examples/notched_beam.py`` (about 10 s);
 results go to ``results/examples/notched_beam``.
@@ -22,9 +22,11 @@ from mdemfx.loading import Gauge, LabTest, hybrid_start
 ROOT = Path(__file__).resolve().parent.parent
 OUT = io.ResultsDir(ROOT / "results" / "examples" / "notched_beam")
 
-# %% The beam of meshes/three_point_bend.geo, the notch as a slit (gmsh's Crack plugin).
+# %% The beam of meshes/three_point_bend.geo, the notch as a slit (gmsh's Crack plugin), and
+# as in the paper equilateral clusters ahead of it (lattice = 1): the crack runs up one column.
 mesh = mdemfx.mesh_from_geo(ROOT / "meshes" / "three_point_bend.geo",
-                            {"notch_width": 0.0, "h": 0.01, "h_fine": 6e-3, "h_contact": 6e-3})
+                            {"notch_width": 0.0, "h": 0.01, "h_fine": 6e-3, "h_contact": 6e-3,
+                             "lattice": 1})
 rock = mdemfx.Material.isotropic(E=10e9, nu=0.25, density=2500.0, plane="stress")
 B = 0.024                                           # thickness [m]
 supports = [mdemfx.Fixed("support_left_point", "x"), mdemfx.Fixed("support_left", "y"),

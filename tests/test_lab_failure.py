@@ -147,7 +147,8 @@ def test_brazilian_failure_quick(tmp_path):
 
 def test_three_point_bend_failure_quick(tmp_path):
     """Quick beam with failure: a peak between the ligament's elastic and plastic limits, the
-    unloading at half the peak, a crack above the notch, energy closed, Fig. 12/13 outputs."""
+    unloading at half the peak, a crack above the notch, energy closed, the hybrid start
+    against a run from zero, Fig. 12/13 outputs."""
     s = tpb.run(tmp_path, quick=True, failure=True, progress=False, sizes=[3e-3, 6e-3])
     W, A0, B, S = tpb.W, tpb.A0, tpb.B, tpb.S
     lig = W - A0
@@ -166,6 +167,14 @@ def test_three_point_bend_failure_quick(tmp_path):
     assert abs(s["objectivity"]["h6mm"]["peak_rel_diff_vs_finest"]) < 0.05
     assert 0.5 < s["lefm"]["peak_over_P_lefm"] < 1.0      # W/l_ch = 0.8: well below LEFM
     assert main["ke_over_se_max_to_peak"] < 0.05
+    # The quick meshes are equilateral lattices ahead of the notch; the coarser one's CMOD
+    # compliance is below the finer one's (P1 at the tip), and the hybrid start on it saves
+    # steps against a run from zero load and finds the same peak within 1 %.
+    assert s["mesh"]["lattice"] and s["objectivity"]["mesh"].startswith("equilateral")
+    assert s["objectivity"]["h6mm"]["elastic_cmod_per_load_rel_diff_vs_finest"] < 0
+    hz = s["hybrid_vs_from_zero"]
+    assert hz["mesh"] == "h6mm" and hz["steps_saved_fraction"] > 0.05
+    assert abs(hz["peak_rel_diff"]) < 0.01
     for name in ("summary.json", "force_cmod.png", "force_cmod_meshes.png", "meshes_overlaid.png",
                  "crack_h3mm.png", "loading_h3mm.xdmf", "history_h6mm.csv"):
         assert (tmp_path / name).stat().st_size > 100, name

@@ -5,8 +5,10 @@
 Berea sandstone beam 276 × 99.9 × 24 mm (plane stress), span 254 mm, a 15 mm notch at
 mid-span modelled as the paper does, as a crack (the slit variant of
 ``meshes/three_point_bend.geo``; the CMOD gauge reads its two mouth nodes), E = 10 GPa,
-ν = 0.25, f_t = 5.1 MPa, H = 40 MPa at h_c = 1 mm, about h_fine clusters in a 20 mm band above
-the notch. Supports: 5 mm segments, the left one pinned in x at its centre, both held in y;
+ν = 0.25, f_t = 5.1 MPa, H = 40 MPa at h_c = 1 mm. Mesh: as in the paper, equilateral
+clusters of side h_fine ahead of the notch (a structured lattice 20 mm wide, 60 mm high, one
+edge family vertical, so that the vertical crack runs up one column of triangles of one width
+across it), 1 mm clusters beside the notch below its tip, 5 mm elsewhere. Supports: 5 mm segments, the left one pinned in x at its centre, both held in y;
 load: a 5 mm segment on top moving down at a prescribed velocity (a rigid flat punch, x free).
 
 1. **Elastic stiffness** P/δ and CMOD/P: FEM and static MDEM on the same mesh.
@@ -21,9 +23,11 @@ load: a 5 mm segment on top moving down at a prescribed velocity (a rigid flat p
    highest softening one). The loading rate (the closure to 1.3 × the LEFM peak in 12 (quick)
    or 24 flexural periods) was chosen from a rate study (README): faster loading raises the
    peak. Full: the same for 1, 1.5, 3 and 6 mm clusters (regularised H), peaks against the
-   1 mm run, curves overlaid, the 1 and 6 mm meshes drawn over each other (Fig. 13), and
-   three more meshes (1.4, 1.6, 2 mm) for the scatter between meshes of about one size.
-   Quick: 3 mm clusters, 3 mm at the supports. Damping: mass-proportional, 10 % of critical
+   1 mm run, curves overlaid, the 1 and 6 mm meshes drawn over each other (Fig. 13), each
+   mesh's elastic CMOD compliance against the 1 mm one's (the P1 part of the difference), and
+   the same four sizes on unstructured meshes (the band's path through the triangles: it
+   dissipates more than G_f per unit length). Quick: 3 mm clusters, 3 mm at the supports and
+   beside the notch, 10 mm elsewhere. Damping: mass-proportional, 10 % of critical
    for the first flexural mode (:data:`DAMPING_RATIO`).
 
 Run: ``mdemfx run three_point_bend [--quick] [--failure] [--out DIR]``.
@@ -57,22 +61,35 @@ LOAD_PERIODS = (12, 24)  # loading time in flexural periods T1, quick and full (
 #: cluster turns discrete and arrests the opening of the band there (the load rose by up to
 #: 20 % at each transition); a viscous force ρ c v is the same on every mesh.
 DAMPING_RATIO = 0.1
+#: Clusters beside the notch, below its tip, on the lattice meshes (quick: 3 ×): the same on
+#: every mesh of the objectivity study, so that only the clusters where the crack runs change
+#: size. With h_fine there too, a 6 mm mesh's CMOD compliance was 11 % below the 1 mm one's
+#: (P1 around the notch), and its peak 9.7 % above; with 1 mm there, 6 % and 2 %.
+H_NOTCH = 1 * MM
 
 #: Filled by :func:`run`.
 summary: dict = {}
 
 
-def build_mesh(h_fine: float, slit: bool = False, quick: bool = False):
+def build_mesh(h_fine: float, slit: bool = False, quick: bool = False, lattice: bool = False):
     """The beam: the saw-cut slot (``slit=False``, 1 mm wide) or the slit (the paper's
     "crack applied to the model"), clusters about ``h_fine`` above the notch, ``max(h_fine,
     l_support/3)`` at the supports and the load (quick: ``h_fine`` there too), the coarse
     size ``max(h, h_fine)`` elsewhere. The slit mesh gets the point groups ``cmod_left`` and
-    ``cmod_right``: its two mouth nodes, by the side of the clusters they belong to."""
+    ``cmod_right``: its two mouth nodes, by the side of the clusters they belong to.
+    ``lattice`` (slit only): equilateral clusters of side ``h_fine`` ahead of the notch, a
+    structured lattice 20 mm wide and 60 mm high (see ``meshes/three_point_bend.geo``),
+    clusters of ``min(h_fine, H_NOTCH)`` beside the notch, 5 mm (quick 10 mm) elsewhere and
+    5/3 mm (quick ``h_fine``) at the supports and the load, whatever ``h_fine``."""
     h = max((10 if quick else 5) * MM, h_fine)
-    mesh = mesh_from_geo(GEO, {"L": L, "W": W, "S": S, "a0": A0,
-                               "notch_width": 0.0 if slit else 1 * MM,
-                               "h": h, "h_fine": h_fine,
-                               "h_contact": h_fine if quick else max(h_fine, 5 * MM / 3)})
+    params = {"L": L, "W": W, "S": S, "a0": A0, "notch_width": 0.0 if slit else 1 * MM,
+              "h": h, "h_fine": h_fine,
+              "h_contact": h_fine if quick else max(h_fine, 5 * MM / 3)}
+    if lattice:
+        params.update(lattice=1, h=(10 if quick else 5) * MM,
+                      h_notch=min(h_fine, (3 if quick else 1) * H_NOTCH),
+                      h_contact=h_fine if quick else 5 * MM / 3)
+    mesh = mesh_from_geo(GEO, params)
     if slit:
         add_mouth_groups(mesh)
     return mesh
@@ -197,8 +214,9 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
                    name=f"three_point_bend {mesh.n_cells}",
                    progress=progress, on_chunk=frame)
     res = test.run(max_time - sim.time)
+    P_d = float(-sol.reaction_of("load")[1])
     return {"result": res, "sim": sim, "at_unload": at_unload, "hybrid": hyb,
-            "P_per_d": float(-sol.reaction_of("load")[1]) / d}
+            "P_per_d": P_d / d, "cmod_per_load": cmod(mesh, sol.displacement) / P_d}
 
 
 def _overlay_meshes(path, meshes: dict) -> None:
@@ -225,12 +243,16 @@ def _overlay_meshes(path, meshes: dict) -> None:
 
 def run(out: str | Path = "results/three_point_bend", quick: bool = False, failure: bool = False,
         progress: bool = True, sizes: list[float] | None = None, t_factor: float | None = None,
-        realisation_sizes: list[float] | None = None) -> dict:
-    """The study. ``sizes``: cluster sizes above the notch [m] (failure; default quick [3 mm],
-    full [1, 1.5, 3, 6] mm: the first is the reference of the objectivity check);
-    ``t_factor``: longest simulated time in loading times; ``realisation_sizes``: more
-    meshes (failure, default full 1.4, 1.6, 2 mm, quick none) whose peaks are reported
-    against the first size's, outside the objectivity figure."""
+        unstructured_sizes: list[float] | None = None, lattice: bool = True,
+        compare: bool | None = None) -> dict:
+    """The study. ``sizes``: cluster sizes ahead of the notch [m] (failure; default quick
+    [3 mm], full [1, 1.5, 3, 6] mm: the first is the reference of the objectivity check);
+    ``lattice``: equilateral lattice ahead of the notch (the paper's mesh; False: the
+    unstructured band); ``t_factor``: longest simulated time in loading times;
+    ``unstructured_sizes``: the same test on unstructured meshes of these sizes (failure,
+    default full 1, 1.5, 3, 6 mm, quick none), reported against the first's and against the
+    lattice reference, outside the objectivity figure; ``compare``: also run the coarsest
+    size from zero load against its hybrid start (default: with failure)."""
     from mdemfx import io
     from mdemfx.failure import energy_closure
 
@@ -239,10 +261,10 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     if sizes is None:
         sizes = ([3 * MM] if quick else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM]) if failure else \
             [(3 if quick else 1) * MM]
-    if realisation_sizes is None:
-        realisation_sizes = [] if (quick or not failure) else [1.4 * MM, 1.6 * MM, 2 * MM]
+    if unstructured_sizes is None:
+        unstructured_sizes = [] if (quick or not failure) else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM]
     h_fine = sizes[0]
-    mesh = build_mesh(h_fine, slit=True, quick=quick)
+    mesh = build_mesh(h_fine, slit=True, quick=quick, lattice=lattice)
     el = elastic_checks(mesh, mesh)
     if progress:
         print(f"[three_point_bend] {mesh.n_cells} clusters; MDEM/FEM stiffness "
@@ -259,7 +281,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     t_max = (t_factor or 6.0) * t_load if failure else t_load
     runs, hists, meshes = {}, {}, {}
     for k, hf in enumerate(sizes):
-        m = mesh if k == 0 else build_mesh(hf, slit=True, quick=quick)
+        m = mesh if k == 0 else build_mesh(hf, slit=True, quick=quick, lattice=lattice)
         tag = f"h{hf / MM:g}mm"
         meshes[tag] = m
         if k == 0:      # the time series of the reference mesh only
@@ -275,6 +297,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
         hists[tag] = hist
         io.write_csv(res_dir / f"history_{tag}.csv", hist)
         info = {"h_fine": hf, "n_clusters": m.n_cells, **res.summary(), "dt": sim.dt,
+                "cmod_per_load_fem": r["cmod_per_load"],
                 "hybrid_start": r["hybrid"], "at_unload": r["at_unload"] or None}
         if failure:
             cl = energy_closure(res.history)
@@ -294,6 +317,28 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
                   f"{res.wall_s:.0f} s", file=sys.stderr, flush=True)
     main_tag = f"h{h_fine / MM:g}mm"
     hist, main = hists[main_tag], runs[main_tag]
+    hybrid_cmp = None
+    if failure and (True if compare is None else compare):
+        # The hybrid start against a run from zero load on the coarsest mesh (the cheapest).
+        tag = f"h{sizes[-1] / MM:g}mm"
+        z = beam_test(meshes[tag], True, v, t_max, progress, hybrid=False)
+        zr, a_ = z["result"], runs[tag]
+
+        def to_peak(h):
+            return int(h["step"][int(np.argmax(h["load"]))])
+        hybrid_cmp = {
+            "mesh": tag, "start_load": a_["hybrid_start"]["load"],
+            "steps_from_zero": zr.steps, "steps_hybrid": a_["steps"],
+            "steps_saved_fraction": 1 - a_["steps"] / zr.steps,
+            "steps_to_peak_from_zero": to_peak(zr.history),
+            "steps_to_peak_hybrid": to_peak(hists[tag]),
+            "peak_from_zero": zr.peak_load, "peak_hybrid": a_["peak_force"],
+            "peak_rel_diff": a_["peak_force"] / zr.peak_load - 1,
+            "wall_s_from_zero": zr.wall_s, "wall_s_hybrid": a_["wall_s"]}
+        if progress:
+            print(f"[three_point_bend] {tag} from zero: peak {zr.peak_load / 1e3:.3f} kN "
+                  f"(hybrid {100 * hybrid_cmp['peak_rel_diff']:+.2f} %), {zr.steps} steps "
+                  f"(hybrid {a_['steps']})", file=sys.stderr, flush=True)
     io.plot_history(res_dir / "force_cmod.png", hist["cmod"] / MM, {"load [kN]": hist["load"] / 1e3},
                     "CMOD [mm]", "load [kN]", title="Three-point bend: force–CMOD (Fig. 12)")
     io.plot_history(res_dir / "force_deflection.png", hist["deflection"] / MM,
@@ -312,31 +357,41 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
         io.plot_history(res_dir / "force_cmod_meshes.png", x / MM, ys, "CMOD [mm]", "load [kN]",
                         title="Three-point bend: cluster sizes, regularised H (Fig. 12)")
         ref = main["peak_force"]
+        c_ref = main["cmod_per_load_fem"]
         objectivity = {tag: {"peak_force": r_["peak_force"],
                              "peak_rel_diff_vs_finest": r_["peak_force"] / ref - 1,
-                             "cmod_at_peak": r_["cmod_at_peak"]}
+                             "cmod_at_peak": r_["cmod_at_peak"],
+                             # P1's error around the tip: the elastic part of the difference
+                             "elastic_cmod_per_load_rel_diff_vs_finest":
+                                 r_["cmod_per_load_fem"] / c_ref - 1}
                        for tag, r_ in runs.items()}
         objectivity["max_abs_peak_rel_diff"] = float(max(
             abs(r_["peak_force"] / ref - 1) for r_ in runs.values()))
-        # Other mesh realisations near the sizes above: the scatter of the peak between
-        # meshes of about the same size (the band's path through the mesh), for comparison
-        # with its trend over the cluster size.
-        realisations = {}
-        for hf in (realisation_sizes or []):
-            m = build_mesh(hf, slit=True, quick=quick)
+        objectivity["mesh"] = ("equilateral lattice ahead of the notch" if lattice
+                               else "unstructured band ahead of the notch")
+        # The same on unstructured meshes: the band zigzags through the triangles and
+        # clusters beside it soften partway, so it dissipates more than G_f per unit length
+        # by an amount that depends on its path through each mesh.
+        unstructured = {}
+        for hf in (unstructured_sizes or []):
+            m = build_mesh(hf, slit=True, quick=quick, lattice=False)
             r = beam_test(m, failure, v, t_max, progress)
             res = r["result"]
-            realisations[f"h{hf / MM:g}mm"] = {
+            unstructured[f"h{hf / MM:g}mm"] = {
                 "h_fine": hf, "n_clusters": m.n_cells, "peak_force": res.peak_load,
-                "peak_rel_diff_vs_finest": res.peak_load / ref - 1,
+                "peak_rel_diff_vs_reference": res.peak_load / ref - 1,
                 "crack_length": (r["at_unload"] or {}).get("crack_length"),
+                "cmod_per_load_fem": r["cmod_per_load"],
                 "steps": res.steps, "wall_s": res.wall_s}
             if progress:
-                print(f"[three_point_bend] realisation h{hf / MM:g}mm: {m.n_cells} clusters, "
+                print(f"[three_point_bend] unstructured h{hf / MM:g}mm: {m.n_cells} clusters, "
                       f"peak {res.peak_load / 1e3:.3f} kN ({100 * (res.peak_load / ref - 1):+.1f} "
-                      f"% vs {sizes[0] / MM:g} mm)", file=sys.stderr, flush=True)
-        if realisations:
-            objectivity["other_realisations"] = realisations
+                      f"% vs the {sizes[0] / MM:g} mm reference)", file=sys.stderr, flush=True)
+        if unstructured:
+            first = next(iter(unstructured.values()))["peak_force"]
+            for u in unstructured.values():
+                u["peak_rel_diff_vs_first_unstructured"] = u["peak_force"] / first - 1
+            objectivity["unstructured"] = unstructured
         _overlay_meshes(res_dir / "meshes_overlaid.png",
                         {f"{sizes[0] / MM:g} mm": meshes[main_tag],
                          f"{sizes[-1] / MM:g} mm": meshes[f"h{sizes[-1] / MM:g}mm"]})
@@ -354,6 +409,8 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     summary.clear()
     summary.update({
         "geometry": {"L": L, "W": W, "S": S, "a0": A0, "B": B, "notch": "slit"},
+        "mesh": {"lattice": lattice, "h_notch": min(h_fine, (3 if quick else 1) * H_NOTCH)
+                 if lattice else h_fine},
         "E": E, "nu": NU, "plane": "stress", "f_t": F_T, "H": H_SOFT, "h_c": H_C,
         "h_fine": h_fine, "n_clusters": mesh.n_cells, "quick": quick, "elastic": el,
         "flexural_period": T1, "velocity": v, "loading": {k: v_ for k, v_ in main.items()},
@@ -366,7 +423,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
         "crack_length_above_notch": (main["at_unload"] or {}).get("crack_length")
         if failure else None,
         "crack_length_paper": 0.022, "crack_length_test": 0.025,
-        "objectivity": objectivity, "lefm": lefm,
+        "objectivity": objectivity, "lefm": lefm, "hybrid_vs_from_zero": hybrid_cmp,
         "energy_closure_max": (max(r_["energy_closure"]["max_abs_error"] for r_ in runs.values())
                                if failure else None),
         "ke_over_se_max": max(r_["ke_over_se_max"] for r_ in runs.values()),
@@ -384,9 +441,11 @@ def main(argv: list[str] | None = None) -> int:
                                 description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
     p.add_argument("--failure", action="store_true", help="cluster failure (f_t, H)")
+    p.add_argument("--unstructured", action="store_true",
+                   help="unstructured clusters ahead of the notch instead of the lattice")
     p.add_argument("--out", default="results/three_point_bend")
     a = p.parse_args(argv)
-    s = run(a.out, quick=a.quick, failure=a.failure)
+    s = run(a.out, quick=a.quick, failure=a.failure, lattice=not a.unstructured)
     el = s["elastic"]
     line = (f"three_point_bend: MDEM/FEM stiffness {el['stiffness_rel_diff']:+.2e}, K FEM vs "
             f"Guinea 1998 {el['K_fem_vs_formula']:+.4f}, P_LEFM {el['P_lefm'] / 1e3:.3f} kN")
