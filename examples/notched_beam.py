@@ -4,10 +4,10 @@
 
 A coarse version of the paper's three-point bend (``workflows/three_point_bend.py`` is the full
 study): 6 mm equilateral clusters ahead of a 15 mm slit at mid-span, f_t = 5.1 MPa, H = 40 MPa
-given at a 1 mm band. The test starts from the FEniCSx field just below the first cluster's strength, loads
-at a constant velocity, unloads at half the peak, and reports the peak, the crack above the
-notch and the energy balance. Run it with ``python examples/notched_beam.py`` (about 10 s);
-results go to ``results/examples/notched_beam``.
+given at a 1 mm band. The test starts from the FEniCSx field just below the first cluster's
+strength, loads at a constant velocity, unloads at half the peak, and reports the peak, the
+crack above the notch and the energy balance. Run it with ``python examples/notched_beam.py``
+(about 10 s); results go to ``results/examples/notched_beam``.
 """
 from pathlib import Path
 

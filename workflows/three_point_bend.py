@@ -8,8 +8,9 @@ mid-span modelled as the paper does, as a crack (the slit variant of
 ν = 0.25, f_t = 5.1 MPa, H = 40 MPa at h_c = 1 mm. Mesh: as in the paper, equilateral
 clusters of side h_fine ahead of the notch (a structured lattice 20 mm wide, 60 mm high, one
 edge family vertical, so that the vertical crack runs up one column of triangles of one width
-across it), 1 mm clusters beside the notch below its tip, 5 mm elsewhere. Supports: 5 mm segments, the left one pinned in x at its centre, both held in y;
-load: a 5 mm segment on top moving down at a prescribed velocity (a rigid flat punch, x free).
+across it), 1 mm clusters beside the notch below its tip, 5 mm elsewhere. Supports: 5 mm
+segments, the left one pinned in x at its centre, both held in y; load: a 5 mm segment on top
+moving down at a prescribed velocity (a rigid flat punch, x free).
 
 1. **Elastic stiffness** P/δ and CMOD/P: FEM and static MDEM on the same mesh.
 2. **SENB K check**: FEM interaction integral against Guinea et al. (1998) for S/W = 2.54
@@ -67,6 +68,12 @@ DAMPING_RATIO = 0.1
 #: (P1 around the notch), and its peak 9.7 % above; with 1 mm there, 6 % and 2 %.
 H_NOTCH = 1 * MM
 
+
+def h_notch(h_fine: float, quick: bool = False) -> float:
+    """Cluster size beside the notch on a lattice mesh [m]: ``min(h_fine, H_NOTCH)`` (quick:
+    3 × H_NOTCH)."""
+    return min(h_fine, (3 if quick else 1) * H_NOTCH)
+
 #: Filled by :func:`run`.
 summary: dict = {}
 
@@ -87,7 +94,7 @@ def build_mesh(h_fine: float, slit: bool = False, quick: bool = False, lattice: 
               "h_contact": h_fine if quick else max(h_fine, 5 * MM / 3)}
     if lattice:
         params.update(lattice=1, h=(10 if quick else 5) * MM,
-                      h_notch=min(h_fine, (3 if quick else 1) * H_NOTCH),
+                      h_notch=h_notch(h_fine, quick),
                       h_contact=h_fine if quick else 5 * MM / 3)
     mesh = mesh_from_geo(GEO, params)
     if slit:
@@ -250,9 +257,9 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     ``lattice``: equilateral lattice ahead of the notch (the paper's mesh; False: the
     unstructured band); ``t_factor``: longest simulated time in loading times;
     ``unstructured_sizes``: the same test on unstructured meshes of these sizes (failure,
-    default full 1, 1.5, 3, 6 mm, quick none), reported against the first's and against the
-    lattice reference, outside the objectivity figure; ``compare``: also run the coarsest
-    size from zero load against its hybrid start (default: with failure)."""
+    default full 1, 1.5, 3, 6 mm with the lattice, else none), reported against the first's
+    and against the lattice reference, outside the objectivity figure; ``compare``: also run
+    the coarsest size from zero load against its hybrid start (default: with failure)."""
     from mdemfx import io
     from mdemfx.failure import energy_closure
 
@@ -262,7 +269,8 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
         sizes = ([3 * MM] if quick else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM]) if failure else \
             [(3 if quick else 1) * MM]
     if unstructured_sizes is None:
-        unstructured_sizes = [] if (quick or not failure) else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM]
+        unstructured_sizes = ([] if (quick or not failure or not lattice)
+                              else [1 * MM, 1.5 * MM, 3 * MM, 6 * MM])
     h_fine = sizes[0]
     mesh = build_mesh(h_fine, slit=True, quick=quick, lattice=lattice)
     el = elastic_checks(mesh, mesh)
@@ -319,7 +327,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     hist, main = hists[main_tag], runs[main_tag]
     hybrid_cmp = None
     if failure and (True if compare is None else compare):
-        # The hybrid start against a run from zero load on the coarsest mesh (the cheapest).
+        # The hybrid start against a run from zero load, on the coarsest mesh.
         tag = f"h{sizes[-1] / MM:g}mm"
         z = beam_test(meshes[tag], True, v, t_max, progress, hybrid=False)
         zr, a_ = z["result"], runs[tag]
@@ -409,8 +417,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     summary.clear()
     summary.update({
         "geometry": {"L": L, "W": W, "S": S, "a0": A0, "B": B, "notch": "slit"},
-        "mesh": {"lattice": lattice, "h_notch": min(h_fine, (3 if quick else 1) * H_NOTCH)
-                 if lattice else h_fine},
+        "mesh": {"lattice": lattice, "h_notch": h_notch(h_fine, quick) if lattice else h_fine},
         "E": E, "nu": NU, "plane": "stress", "f_t": F_T, "H": H_SOFT, "h_c": H_C,
         "h_fine": h_fine, "n_clusters": mesh.n_cells, "quick": quick, "elastic": el,
         "flexural_period": T1, "velocity": v, "loading": {k: v_ for k, v_ in main.items()},
