@@ -74,6 +74,7 @@ def h_notch(h_fine: float, quick: bool = False) -> float:
     3 × H_NOTCH)."""
     return min(h_fine, (3 if quick else 1) * H_NOTCH)
 
+
 #: Filled by :func:`run`.
 summary: dict = {}
 
@@ -88,14 +89,14 @@ def build_mesh(h_fine: float, slit: bool = False, quick: bool = False, lattice: 
     structured lattice 20 mm wide and 60 mm high (see ``meshes/three_point_bend.geo``),
     clusters of ``min(h_fine, H_NOTCH)`` beside the notch, 5 mm (quick 10 mm) elsewhere and
     5/3 mm (quick ``h_fine``) at the supports and the load, whatever ``h_fine``."""
-    h = max((10 if quick else 5) * MM, h_fine)
+    coarse = (10 if quick else 5) * MM
+    contact = h_fine if quick else 5 * MM / 3
     params = {"L": L, "W": W, "S": S, "a0": A0, "notch_width": 0.0 if slit else 1 * MM,
-              "h": h, "h_fine": h_fine,
-              "h_contact": h_fine if quick else max(h_fine, 5 * MM / 3)}
-    if lattice:
-        params.update(lattice=1, h=(10 if quick else 5) * MM,
-                      h_notch=h_notch(h_fine, quick),
-                      h_contact=h_fine if quick else 5 * MM / 3)
+              "h_fine": h_fine}
+    if lattice:     # only the clusters ahead of the notch change with h_fine
+        params.update(lattice=1, h=coarse, h_notch=h_notch(h_fine, quick), h_contact=contact)
+    else:
+        params.update(h=max(coarse, h_fine), h_contact=max(h_fine, contact))
     mesh = mesh_from_geo(GEO, params)
     if slit:
         add_mouth_groups(mesh)
@@ -326,7 +327,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
     main_tag = f"h{h_fine / MM:g}mm"
     hist, main = hists[main_tag], runs[main_tag]
     hybrid_cmp = None
-    if failure and (True if compare is None else compare):
+    if failure and (compare is None or compare):
         # The hybrid start against a run from zero load, on the coarsest mesh.
         tag = f"h{sizes[-1] / MM:g}mm"
         z = beam_test(meshes[tag], True, v, t_max, progress, hybrid=False)
