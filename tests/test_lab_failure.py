@@ -172,6 +172,12 @@ def test_three_point_bend_failure_quick(tmp_path):
     # steps against a run from zero load and finds the same peak within 1 %.
     assert s["mesh"]["lattice"] and s["objectivity"]["mesh"].startswith("equilateral")
     assert s["objectivity"]["h6mm"]["elastic_cmod_per_load_rel_diff_vs_finest"] < 0
+    # The crack runs up one lattice column. hᵉ, the width along σ₁ at onset (tilted ahead of
+    # the tip), is never less than the column's, so the band dissipates at most G_f per length.
+    for tag in ("h3mm", "h6mm"):
+        band = s["runs"][tag]["band"]
+        assert len(band["columns"]) == 1 and band["n_discrete"] >= 3, band
+        assert 0.85 < band["dissipation_per_length_over_G_f"] <= 1.0 + 1e-9, band
     hz = s["hybrid_vs_from_zero"]
     assert hz["mesh"] == "h6mm" and hz["steps_saved_fraction"] > 0.05
     assert abs(hz["peak_rel_diff"]) < 0.01

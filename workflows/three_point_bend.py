@@ -168,6 +168,23 @@ def crack_length(mesh, sim, state: int = 2) -> float | None:
     return float(c[sel, 1].max() - A0) if sel.any() else 0.0
 
 
+def band_on_lattice(mesh, sim, h_fine: float) -> dict:
+    """The discrete clusters inside the lattice above the notch tip: the lattice columns
+    they lie in (column k spans x in [k, k + 1) √3/2 h_fine), and the band's dissipation per
+    unit length over G_f, the mean of (column width)/hᵉ over them (a lattice cluster of a
+    one-column band covers h_fine/2 of its length and dissipates G_f A/hᵉ, A = √3/4
+    h_fine²)."""
+    c = mesh.points[mesh.triangles].mean(axis=1)
+    col = h_fine * np.sqrt(3) / 2
+    sel = ((np.asarray(sim.state) == 2) & (np.abs(c[:, 0]) < 0.01)
+           & (c[:, 1] > A0 + np.abs(c[:, 0]) * np.tan(np.pi / 6)))
+    if not sel.any():
+        return {"columns": [], "n_discrete": 0, "dissipation_per_length_over_G_f": None}
+    return {"columns": sorted({int(k) for k in np.floor(c[sel, 0] / col + 1e-9)}),
+            "n_discrete": int(sel.sum()),
+            "dissipation_per_length_over_G_f": float(np.mean(col / sim.width[sel]))}
+
+
 def flexural_period() -> float:
     I = B * W ** 3 / 12
     return 2 * np.pi / ((np.pi / S) ** 2 * np.sqrt(E * I / (RHO * B * W)))
@@ -314,6 +331,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False, failu
             info["peak_force"] = res.peak_load
             info["cmod_at_peak"] = res.gauges_at_peak["cmod"]
             info["crack_length_at_end"] = crack_length(m, sim)
+            info["band"] = band_on_lattice(m, sim, hf) if lattice else None
             io.render_pyvista(res_dir / f"crack_{tag}.png", m.points, m.triangles,
                               np.asarray(sim.state, float),
                               "cluster state (0 elastic, 1 softening, 2 discrete)",
