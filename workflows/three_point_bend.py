@@ -64,7 +64,7 @@ LOAD_PERIODS = (12, 24)  # loading time in flexural periods T1, quick and full (
 DAMPING_RATIO = 0.1
 #: Clusters beside the notch, below its tip, on the lattice meshes (quick: 3 ×): the same on
 #: every mesh of the objectivity study, so that only the clusters where the crack runs change
-#: size. With h_fine there too, a 6 mm mesh's CMOD compliance was 11 % below the 1 mm one's
+#: size. With h_fine there too, a 6 mm mesh's CMOD compliance was 12 % below the 1 mm one's
 #: (P1 around the notch), and its peak 9.7 % above; with 1 mm there, 6 % and 2 %.
 H_NOTCH = 1 * MM
 
