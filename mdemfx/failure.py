@@ -290,7 +290,7 @@ class FractureSimulation(Simulation):
 
     def _track_args(self) -> tuple:
         tr = self.tracking
-        return tr.enabled, tr.trk, tr.cand, tr.tdir, tr.flag, float(tr.params[3])
+        return (tr.enabled, tr.trk, tr.cand, tr.tdir, tr.tgrad, tr.flag, float(tr.params[3]))
 
     def _refresh_forces(self) -> None:
         if not getattr(self, "_ready", False):

@@ -26,6 +26,12 @@ approach", Comput. Struct. 110):
    farther away a new crack may start (several cracks grow at once). Shear failure
    (Mohr–Coulomb) is not tracked and works as without tracking.
 
+5. the cluster softens with the strain of a displacement jump across its segment (the
+   kinematics of an embedded discontinuity, Oliver 1996, "Modelling strong discontinuities in
+   solid mechanics via strain softening constitutive equations", Int. J. Numer. Meth. Engng
+   39; ``CrackTracking.kinematics``), not with the band's ``n₁ ⊗ n₁``, which cannot follow
+   a jump across a line that crosses a P1 cluster obliquely (stress locking).
+
 The softening law itself (Rankine return on the current σ₁, the snap-back guard, the discrete
 transition, now across the tracked crack's direction in the cluster, ``tdir``: not across the
 segment, whose ends the quarter-edge offset may turn far off that direction — in a Brazilian
@@ -54,6 +60,10 @@ TRACKING_NAMES = {kt.FREE: "free", kt.HELD: "held", kt.TIP: "tip", kt.CRACKED: "
 #: Codes of what a segment's end does → names.
 END_NAMES = {kt.END_NONE: "none", kt.END_NEXT: "growing", kt.END_BOUNDARY: "boundary",
              kt.END_CRACK: "crack", kt.END_BLOCKED: "blocked", kt.END_ENTRY: "entry"}
+
+
+#: Flow direction of a tracked cluster's tension softening (``CrackTracking.kinematics``).
+KINEMATICS = {"jump": 1.0, "band": 0.0}
 
 
 @dataclass(frozen=True)
@@ -86,13 +96,28 @@ class CrackTracking:
             uses 1.5). Not the default: on the tension strips 1.5 started cracks beside the
             tracked ones (the 15° strip: 11.2 mm of crack over its 10 mm section; the quick
             study's largest error 18 %) and the L panel's energy closure rose to 2.2e-3.
+        kinematics: the plastic strain of a tracked cluster's tension softening.
+            ``"jump"`` (the default): the strain of a displacement jump across its segment,
+            ``Δεᵖ = Δλ sym(n₁ ⊗ ĝ)``, ``ĝ = ∇N_i/(n₁·∇N_i)`` with ``N_i`` the P1 shape
+            function of the node alone on one side of the segment (the kinematics of the
+            embedded strong discontinuity, Oliver 1996; Oliver, Huespe & Samaniego 2003 for
+            the triangle). ``"band"``: ``Δεᵖ = Δλ n₁ ⊗ n₁`` as the untracked band. A P1
+            cluster crossed obliquely can open only by a strain ``sym(w ⊗ ∇N_i)``, whose
+            tangential part ``n₁ ⊗ n₁`` cannot give: its elastic remainder loads the
+            clusters around (stress locking). On a lattice column, ``∇N_i ∥ n₁`` and both
+            coincide. The yield function (σ₁), κ, Hᵉ and the dissipation (``σ : m = σ₁``)
+            are the same for both.
     """
     exclusion: float = 3.0
     gap: float = 0.25
     merge: float = 1.5
     release: float = math.inf
+    kinematics: str = "jump"
 
     def __post_init__(self) -> None:
+        if self.kinematics not in KINEMATICS:
+            raise InputError(f"CrackTracking: kinematics must be one of {sorted(KINEMATICS)}, "
+                             f"got {self.kinematics!r}")
         for name, lo, hi in (("exclusion", 0.0, math.inf), ("gap", 0.0, 0.5),
                              ("merge", 0.0, math.inf), ("release", 1.0, math.inf)):
             v = getattr(self, name)
@@ -182,6 +207,7 @@ class TrackingState:
     X0: np.ndarray
     tri: np.ndarray
     tdir: np.ndarray
+    tgrad: np.ndarray
 
     @classmethod
     def build(cls, options: CrackTracking | None, X0: np.ndarray, tri: np.ndarray,
@@ -200,12 +226,13 @@ class TrackingState:
             nbr=np.full((nc, 3), -1, np.int32), n2c_ptr=np.zeros(n + 1, np.int64),
             n2c_idx=np.zeros(3 * nc, np.int32),
             area=np.zeros(nc), size=np.zeros(nc),
-            params=np.array([options.exclusion, options.gap, options.merge, options.release]
-                            if options else [0.0, 0.0, 0.0, math.inf]),
+            params=np.array([options.exclusion, options.gap, options.merge, options.release,
+                             KINEMATICS[options.kinematics]]
+                            if options else [0.0, 0.0, 0.0, math.inf, 0.0]),
             flag=np.zeros(1, np.int64),
             X0=np.ascontiguousarray(X0 if options else np.zeros((0, 2))),
             tri=np.ascontiguousarray(tri if options else np.zeros((0, 3), np.int32)),
-            tdir=np.zeros((nc, 2)))
+            tdir=np.zeros((nc, 2)), tgrad=np.zeros((nc, 2)))
         if options is None:
             return st
         tri = np.asarray(tri)
@@ -234,7 +261,7 @@ class TrackingState:
         return (self.trk, self.cand, self.entry, self.seg, self.cid, self.end_kind,
                 self.end_next, self.order, self.ctr, self.nbr, self.n2c_ptr, self.n2c_idx,
                 self.area, self.size, self.params, self.flag, self.X0, self.tri,
-                self.tdir)
+                self.tdir, self.tgrad)
 
     # -- results ------------------------------------------------------------------------------
     def states(self) -> np.ndarray:

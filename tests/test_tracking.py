@@ -73,6 +73,70 @@ def test_adjacency_of_a_mesh():
         assert got == set(np.flatnonzero((tri == v).any(axis=1)))
 
 
+def test_lone_node_gradient_is_the_jump_strain_of_the_segment():
+    """∇N_i of the node alone on one side of a segment: N_i is 1 at that node and 0 at the
+    other two (so a jump w across the segment is the P1 strain sym(w ⊗ ∇N_i)), whichever side
+    and orientation; a line through a node has no lone node."""
+    X0 = np.array([[0.0, 0.0], [2.0, 0.3], [0.4, 1.5]])
+    tri = np.array([[0, 1, 2]], np.int32)
+    for (x0, y0, x1, y1), lone in (((0.0, 1.0, 2.0, 0.9), 2), ((2.0, 0.9, 0.0, 1.0), 2),
+                                   ((0.5, -0.2, -0.1, 0.6), 0), ((1.5, -0.5, 1.2, 1.5), 1)):
+        gx, gy = kt.lone_node_gradient(X0, tri, 0, x0, y0, x1, y1)
+        for v in range(3):
+            d = X0[v] - X0[lone]
+            assert gx * d[0] + gy * d[1] == pytest.approx(0.0 if v == lone else -1.0)
+    assert kt.lone_node_gradient(X0, tri, 0, 0.0, 0.0, 1.0, 1.0) == (0.0, 0.0)
+
+
+def _jump_opening(kinematics: str, angle: float = 30.0):
+    """One cluster (the 1 mm triangle of test_failure), tracked; its top node moves away
+    from the other two along n, 30° off the normal of the opposite edge: a pure displacement
+    jump across a line that crosses the cluster obliquely. Returns the simulation and the
+    stress [Pa] at the last record before the cluster turns discrete."""
+    from mdemfx.failure import Strength
+    from mdemfx.material import Material
+    from mdemfx.mesh import Mesh, PhysicalGroup
+    from mdemfx.kernels import failure as kf
+
+    rock = Material.isotropic(10e9, 0.25, 2500.0)
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.2, 0.9]]) * 1e-3
+    mesh = Mesh(points=pts, triangles=np.array([[0, 1, 2]], np.int32),
+                cell_tag=np.array([1], np.int32), groups={"d": PhysicalGroup("d", 2, 1)})
+    n = np.array([math.sin(math.radians(angle)), math.cos(math.radians(angle))])
+    rate = 1e-3                                              # opening rate [m/s]
+    model = Model(mesh, rock, [Velocity("d", "xy",
+                                        value=lambda p: (p[:, 1:2] > 0.5e-3) * rate * n)])
+    st = Strength(f_t=5e6, H=1e9, h_c=1e-3)
+    sim = FractureSimulation(model, st, small_strain=True,
+                             tracking=CrackTracking(kinematics=kinematics))
+    rows = []
+    sim.run(duration=9e-6 / rate, record_every=5,
+            on_record=lambda s: rows.append((int(s.state[0]), s.cluster_stress()[0].copy())))
+    soft = [sig for state, sig in rows if state == kf.SOFTENING]
+    assert rows[-1][0] == kf.DISCRETE and len(soft) > 1000
+    return sim, soft[-1], st
+
+
+@pytest.mark.parametrize("kinematics", ["jump", "band"])
+def test_jump_kinematics_open_an_oblique_crack_free_of_stress(kinematics):
+    """Stress locking in one cluster: opened by a jump across an oblique line, the cluster
+    that softens with the jump's strain sym(n₁ ⊗ ĝ) ends its softening free of stress
+    (< 1e-3 f_t), the one that softens with n₁ ⊗ n₁ (the band's flow) cannot follow the
+    jump's compressive part and ends under about f_t of compression (5.95 MPa measured, f_t
+    = 5 MPa). Both dissipate G_f ℓ t exactly."""
+    sim, sig, st = _jump_opening(kinematics)
+    seg = sim.tracking.seg[0]
+    ell = math.hypot(seg[2] - seg[0], seg[3] - seg[1])
+    assert sim.dissipation[0, 0] == pytest.approx(st.h_c * st.f_t ** 2 / (2 * st.H) * ell,
+                                                  rel=1e-9)
+    if kinematics == "jump":
+        assert sim.tracking.tgrad[0, 1] != 0.0          # ∇N of the top node
+        assert np.max(np.abs(sig)) < 1e-3 * st.f_t
+    else:
+        assert np.all(sim.tracking.tgrad[0] == 0.0)
+        assert np.max(np.abs(sig)) > 0.5 * st.f_t
+
+
 def test_merge_target_turns_towards_another_crack_ahead():
     """Crack merging: from p = (0, 0) going up (t = (0, 1)), another crack's segment from
     (0.3, 0.5) to (0.3, 2) is 0.58 away at its end (0.3, 0.5): within a radius of 1 and
@@ -212,6 +276,8 @@ def test_bad_tracking_options():
     with pytest.raises(InputError, match=r"release must lie in \[1, inf\]"):
         CrackTracking(release=0.5)
     assert CrackTracking(release=math.inf).release == math.inf
+    with pytest.raises(InputError, match=r"kinematics must be one of \['band', 'jump'\]"):
+        CrackTracking(kinematics="smeared")
     mesh = mesh_from_geo(ts.GEO, {"L": ts.L, "W": ts.W, "h": 4e-3})
     model = Model(mesh, ts.ROCK, [Fixed("left", "x"), Fixed("corner", "y")])
     with pytest.raises(InputError, match="tracking must be True, False or a CrackTracking"):

@@ -196,14 +196,18 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
                     cn: np.ndarray, cft: np.ndarray, cHe: np.ndarray, che: np.ndarray,
                     kap: np.ndarray, diss: np.ndarray, fail_step: np.ndarray,
                     fail_time: np.ndarray, step: int, t_now: float, tracking: bool,
-                    trk: np.ndarray, cand: np.ndarray, trflag: np.ndarray,
-                    release: float) -> tuple[float, float, float]:
+                    trk: np.ndarray, cand: np.ndarray, tgrad: np.ndarray,
+                    trflag: np.ndarray, release: float) -> tuple[float, float, float]:
     """Check the strength of cluster c at trial forces f and return them to it (see module).
 
     With ``tracking`` the onset of tension softening is left to :func:`.tracking.track_pass`:
     an overstressed cluster that may crack (free, or reached by a tracked crack, or held but
     past ``release`` × its strength) writes its candidate row ``cand[c]`` and raises
-    ``trflag[0]``; it stays elastic in this step.
+    ``trflag[0]``; it stays elastic in this step. A tracked cluster with ``tgrad[c] ≠ 0``
+    softens with the flow ``m = sym(n₁ ⊗ ĝ)``, ``ĝ = g/(n₁·g)``, ``g = tgrad[c]`` (the
+    strain of a jump across its segment, :class:`mdemfx.tracking.CrackTracking`
+    ``kinematics``): ``Δλ = F/(aᵀCm − Hᵉ)`` with ``a = n₁ ⊗ n₁``; ``σ : m = σ₁``, so κ and the
+    dissipation are as for ``m = a``.
     """
     sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
     # Tension cut-off: onset (f_tᵉ, Hᵉ, hᵉ from the σ₁ direction then), then softening.
@@ -243,7 +247,21 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
             m1 = ny * ny
             m2 = 2.0 * nx * ny
             u0, u1, u2 = _mv(M9, c, m0, m1, m2)
-            q0, q1, q2 = _kmul(K6, c, u0, u1, u2)
+            gx = 0.0
+            gy = 0.0
+            if tracking:
+                gx = tgrad[c, 0]
+                gy = tgrad[c, 1]
+            gn = gx * nx + gy * ny
+            if gn * gn > 0.25 * (gx * gx + gy * gy) and gn != 0.0:
+                # Jump kinematics: flow sym(n₁ ⊗ ĝ), ĝ = g/(n₁·g) (within 60° of n₁).
+                gx /= gn
+                gy /= gn
+                w0, w1, w2 = _mv(M9, c, nx * gx, ny * gy, nx * gy + ny * gx)
+                q0, q1, q2 = _kmul(K6, c, w0, w1, w2)
+            else:
+                q0, q1, q2 = _kmul(K6, c, u0, u1, u2)
+            # aᵀ C m A t with a = n₁ ⊗ n₁ (u = M a): = mᵀCm for the associated flow.
             mCm = (u0 * q0 + u1 * q1 + u2 * q2) / At[c]
             kc = cft[c] / cHe[c]
             # F = σ₁ − Δλ mᵀCm − (f_t − Hᵉ(κ + Δλ)) = 0; mᵀCm > Hᵉ (the snap-back guard),
@@ -423,8 +441,8 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
                          jks: np.ndarray, jfn0: np.ndarray, jfn: np.ndarray, jfs: np.ndarray,
                          ju0: np.ndarray, jsgn: np.ndarray, jslip: np.ndarray,
                          jstate: np.ndarray, tracking: bool, trk: np.ndarray,
-                         cand: np.ndarray, tdir: np.ndarray, trflag: np.ndarray,
-                         release: float) -> None:
+                         cand: np.ndarray, tdir: np.ndarray, tgrad: np.ndarray,
+                         trflag: np.ndarray, release: float) -> None:
     """The cluster pass of :func:`.forces.cluster_pass` with failure (see the module).
 
     Args:
@@ -442,7 +460,8 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
             contacts of discrete clusters, by local contact; ``jfn0`` of the intact contact
             holds its tension cap [N].
         tracking: crack tracking on (:mod:`.tracking`); trk (nc,) int8 tracking states,
-            cand (nc, 4) candidates (written), tdir (nc, 2) tracked crack directions, trflag (1,)
+            cand (nc, 4) candidates (written), tdir (nc, 2) tracked crack directions, tgrad
+            (nc, 2) the jump kinematics' ∇N_i (0: flow n₁ ⊗ n₁), trflag (1,)
             raised when there is a candidate; release: a held cluster past ``release`` ×
             its strength may start a crack. Off: they are not read (may be empty).
     """
@@ -464,7 +483,8 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
         if st == ELASTIC or st == SOFTENING:
             f0, f1, f2 = _return_mapping(c, X0, tri, K6, M9, At, S6, sp, f0, f1, f2, state,
                                          mode, tflag, cn, cft, cHe, che, kap, diss, fail_step,
-                                         fail_time, step, t_now, tracking, trk, cand, trflag, release)
+                                         fail_time, step, t_now, tracking, trk, cand, tgrad,
+                                         trflag, release)
         elif st == DISCRETE:
             ie = intact[c]
             if ie == 0:
@@ -587,7 +607,7 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
                              not dirpos_is_ref, M9, At, S6, sp, state, mode, tflag, cn, cft,
                              cHe, che, kap, diss, fail_step, fail_time, disc_step, disc_time,
                              intact, jkn, jks, jfn0, jfn, jfs, ju0, jsgn, jslip, jstate,
-                             tracking, tr[0], tr[1], tr[18], tr[15], tr[14][3])
+                             tracking, tr[0], tr[1], tr[18], tr[19], tr[15], tr[14][3])
         if tracking and tr[15][0] != 0:
             tracking_step(tr, sp, S6, state, mode, tflag, cn, cft, cHe, che, fail_step,
                           fail_time, step0 + s + 1, t_next, f, M9, At)
@@ -608,7 +628,8 @@ def tracking_step(tr: tuple, sp: np.ndarray, S6: np.ndarray, state: np.ndarray,
     """After a cluster pass that raised candidates: :func:`.tracking.track_pass`.
 
     ``tr`` = (trk, cand, entry, seg, cid, end_kind, end_next, order, ctr, nbr, n2c_ptr,
-    n2c_idx, area, size, params (exclusion, gap, merge, release), trflag, X0, tri, tdir), the
+    n2c_idx, area, size, params (exclusion, gap, merge, release, kinematics), trflag, X0, tri,
+    tdir, tgrad), the
     arrays of
     :class:`mdemfx.tracking.TrackingState`.
     """
@@ -616,4 +637,4 @@ def tracking_step(tr: tuple, sp: np.ndarray, S6: np.ndarray, state: np.ndarray,
     return track_pass(tr[1], tr[16], tr[17], tr[12], tr[13], tr[9], tr[10], tr[11],
                       tr[14][0], tr[14][1], tr[14][2], tr[14][3], tr[0], tr[2], tr[3], tr[4], tr[5], tr[6], tr[7],
                       tr[8], sp, S6, state, mode, tflag, cn, cft, cHe, che, fail_step,
-                      fail_time, step, t_now, f, M9, At, tr[18])
+                      fail_time, step, t_now, f, M9, At, tr[18], tr[19], tr[14][4] > 0.0)

@@ -211,6 +211,35 @@ def smoothed_direction(c: int, tri: np.ndarray, n2c_ptr: np.ndarray, n2c_idx: np
 
 
 @nb.njit(cache=True, error_model="numpy")
+def lone_node_gradient(X0: np.ndarray, tri: np.ndarray, c: int, x0: float, y0: float,
+                       x1: float, y1: float) -> tuple[float, float]:
+    """∇N_i of the node of triangle c alone on one side of the line through (x0, y0) and
+    (x1, y1): a jump w across that line is, in the P1 cluster, the strain ``sym(w ⊗ ∇N_i)``
+    (the kinematics of an embedded strong discontinuity, Oliver 1996).
+
+    Returns:
+        (∂N_i/∂x, ∂N_i/∂y) [1/m]; (0, 0) if no node is alone (a node on the line).
+    """
+    dx = x1 - x0
+    dy = y1 - y0
+    side = np.empty(3)
+    for v in range(3):
+        side[v] = _cross(dx, dy, X0[tri[c, v], 0] - x0, X0[tri[c, v], 1] - y0)
+    for v in range(3):
+        j = (v + 1) % 3
+        k = (v + 2) % 3
+        if side[v] * side[j] < 0.0 and side[v] * side[k] < 0.0:
+            i = tri[c, v]
+            a = tri[c, j]
+            b = tri[c, k]
+            # N_i = 1 at i, 0 on the opposite edge (a, b): ∇N_i = perp(b − a)/(2A), signed.
+            twoA = _cross(X0[a, 0] - X0[i, 0], X0[a, 1] - X0[i, 1],
+                          X0[b, 0] - X0[i, 0], X0[b, 1] - X0[i, 1])
+            return (X0[a, 1] - X0[b, 1]) / twoA, (X0[b, 0] - X0[a, 0]) / twoA
+    return 0.0, 0.0
+
+
+@nb.njit(cache=True, error_model="numpy")
 def merge_target(c: int, px: float, py: float, tx: float, ty: float, radius: float,
                  trk: np.ndarray, cid: np.ndarray, seg: np.ndarray, nc: int
                  ) -> tuple[bool, float, float]:
@@ -261,7 +290,8 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
                S6: np.ndarray, state: np.ndarray, mode: np.ndarray, tflag: np.ndarray,
                cn: np.ndarray, cft: np.ndarray, cHe: np.ndarray, che: np.ndarray,
                fail_step: np.ndarray, fail_time: np.ndarray, step: int, t_now: float,
-               f: np.ndarray, M9: np.ndarray, At: np.ndarray, tdir: np.ndarray) -> int:
+               f: np.ndarray, M9: np.ndarray, At: np.ndarray, tdir: np.ndarray,
+               tgrad: np.ndarray, jump: bool = False) -> int:
     """Decide the candidates of this step (see the module); serial and deterministic.
 
     Args:
@@ -274,6 +304,9 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
             entry point within ``merge × size`` (:func:`merge_target`); 0: off.
         release: a held cluster whose σ₁ passes ``release`` × its strength starts a crack of
             its own (inf: never).
+        tgrad: (nc, 2) written at onset with ``jump``: ∇N_i [1/m] of the node alone on one
+            side of the cluster's segment (:func:`lone_node_gradient`), the flow of its
+            softening (:func:`mdemfx.kernels.failure._return_mapping`); else left 0.
         The rest: the tracking arrays (module docstring) and the failure state of
         :func:`mdemfx.kernels.failure.failure_cluster_pass` (written for clusters that start
         softening: ``tflag``, ``cn``, ``cft``, ``cHe``, ``che``, ``state``, ``mode``,
@@ -397,6 +430,8 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
         seg[c, 3] = by
         tdir[c, 0] = tx
         tdir[c, 1] = ty
+        if jump:
+            tgrad[c, 0], tgrad[c, 1] = lone_node_gradient(X0, tri, c, x0, y0, bx, by)
         started += 1
         if root:
             _continue(c, 0, ax, ay, ea, -tx, -ty, state, trk, entry, cid, end_kind, end_next,
