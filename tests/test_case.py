@@ -1,0 +1,251 @@
+"""Lab-test case files (mdemfx.case, `mdemfx run case`): the shipped examples reproduce the
+original paths bit for bit, and bad case files are one-line errors with exit code 2 and nothing
+written."""
+from __future__ import annotations
+
+import csv
+import json
+import runpy
+import sys
+
+import numpy as np
+import pytest
+
+from mdemfx import cli
+from mdemfx.case import CaseError, case_from_dict, load_case, parse_override
+from mdemfx.errors import InputError
+
+from conftest import ROOT
+
+EXAMPLES = ROOT / "examples"
+
+
+def _read_csv(path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], rows[1:]
+    return {h: np.array([float(r[i]) if r[i] != "" else np.nan for r in body])
+            for i, h in enumerate(head)}
+
+
+# -- the examples reproduce the original paths ----------------------------------------------
+def test_brazilian_toml_reproduces_the_workflow(tmp_path):
+    """examples/brazilian.toml --quick against `brazilian` (quick, failure, H = 40 MPa, no
+    comparison run, no mesh study): the same load curve bit for bit, so P_max and σ_t too."""
+    wf = cli.load("brazilian")
+    s = wf.run(tmp_path / "wf", quick=True, progress=False,
+               params={"failure": True, "H": [40e6], "compare": False, "mesh_study": False})
+    ref = _read_csv(tmp_path / "wf" / "history_H40.csv")
+    assert cli.main(["run", "case", "--case", str(EXAMPLES / "brazilian.toml"), "--quick",
+                     "--quiet", "--out", str(tmp_path / "case")]) == 0
+    got = _read_csv(tmp_path / "case" / "brazilian_history.csv")
+    summ = json.loads((tmp_path / "case" / "summary.json").read_text())
+    for k in ("step", "time", "load", "axial_strain", "diametral_strain", "n_discrete",
+              "dissipated_energy", "kinetic_energy"):
+        assert np.array_equal(got[k], ref[k]), k
+    run = s["runs"]["H40"]
+    assert summ["peak_load"] == run["peak_load"]
+    assert summ["hybrid_start"]["load_factor"] == run["hybrid_start"]["load_factor"]
+    # Table 1 from the case's own history: P_max and σ_t as the workflow has them.
+    from mdemfx.loading import LabResult
+
+    res = LabResult(history=got, peak_load=summ["peak_load"], peak_index=0, peak_time=0.0,
+                    gauges_at_peak={}, unload_index=int(np.flatnonzero(got["phase"])[0])
+                    if got["phase"].any() else -1, stopped="", ke_se_max=0.0,
+                    ke_se_mean=0.0, steps=0, wall_s=0.0)
+    row = wf.table_row(res, 40e6)
+    table = run["table_row"]
+    assert table["P_max_kN"] is not None
+    assert row["P_max_kN"] == table["P_max_kN"]
+    assert row["sigma_t_MPa"] == table["sigma_t_MPa"]
+    assert summ["provenance"]["workflow"] == "case" and summ["provenance"]["mesh_sha256"]
+    assert (tmp_path / "case" / "brazilian.xdmf").is_file()
+
+
+def test_notched_beam_toml_reproduces_the_example(tmp_path):
+    ex = runpy.run_path(str(EXAMPLES / "notched_beam.py"), run_name="__main__")
+    ref = ex["res"]
+    case = load_case(EXAMPLES / "notched_beam.toml")
+    got = case.run(tmp_path / "case")
+    for k in ("step", "time", "load", "deflection", "n_discrete", "dissipated_energy"):
+        assert np.array_equal(got.lab.history[k], ref.history[k]), k
+    assert got.lab.peak_load == ref.peak_load
+    assert got.hybrid["load_factor"] == ex["start"]["load_factor"]
+    assert got.lab.stopped == ref.stopped == "unloaded"
+    assert np.array_equal(got.sim.state, ex["sim"].state)
+    csv_ = _read_csv(tmp_path / "case" / "case_history.csv")
+    assert np.array_equal(csv_["load"], ref.history["load"])
+    summ = json.loads((tmp_path / "case" / "summary.json").read_text())
+    assert summ["peak_load"] == ref.peak_load and summ["energy_closure"]["max_abs_error"] < 1e-3
+    assert (tmp_path / "case" / "case.xdmf").is_file()
+
+
+# -- what a case builds ------------------------------------------------------------------------
+def _beam(**over) -> dict:
+    d = {"mesh": {"file": str(ROOT / "meshes" / "three_point_bend.geo"), "thickness": 0.024,
+                  "parameters": {"notch_width": 0.0, "h": 0.02, "h_fine": 0.012,
+                                 "h_contact": 0.012}},
+         "materials": {"beam": {"E": 10e9, "nu": 0.25, "plane": "stress"}},
+         "strengths": {"beam": {"f_t": 5e6, "G_f": 100.0, "h_c": 1e-3}},
+         "cracks": {"notch": {"group": "notch_plus", "other_face": "notch_minus",
+                              "friction": 0.3}},
+         "conditions": {"s": {"type": "fixed", "group": "support_left"},
+                        "r": {"type": "roller", "group": "support_right"},
+                        "push": {"type": "velocity", "group": "load", "component": "y",
+                                 "value": -0.01, "ramp": 1e-3}},
+         "test": {"load_groups": ["load"], "load_direction": [0, -1], "duration": 0.01},
+         "gauges": {"d": {"group": "load_point", "direction": [0, -1]}},
+         "tracking": {"release": 2.0},
+         "damping": {"ratio": 0.1, "omega": 1000.0}}
+    for k, v in over.items():
+        d[k] = v
+    return d
+
+
+def test_case_builds_the_public_objects():
+    """Per-region materials and strengths (G_f → H), a slit crack, rollers, tracking, damping
+    from a ratio: the objects a user would write by hand."""
+    from mdemfx import Crack, Damping, Gauge, Material, Roller, Strength, Velocity
+
+    c = case_from_dict(_beam())
+    m = c.model()
+    assert isinstance(m.materials["beam"], Material)
+    assert m.discontinuities == [Crack("notch_plus", friction=0.3, representation="slit",
+                                       other_face="notch_minus")]
+    assert Roller("support_right") in m.conditions
+    assert Velocity("load", "y", -0.01, ramp=1e-3) in m.conditions
+    s = c.strengths()["beam"]
+    assert s == Strength(f_t=5e6, H=1e-3 * 5e6 ** 2 / 200.0, h_c=1e-3)
+    assert c.tracking().release == 2.0
+    assert c.damping() == Damping(viscous=200.0)
+    assert c.gauges() == [Gauge("d", "load_point", (0, -1))]
+    assert c.data["test"]["unload_at"] == 0.5          # defaults filled in
+
+
+def test_quick_and_overrides():
+    d = _beam(quick={"test": {"duration": 0.002}, "mesh": {"parameters": {"h": 0.03}}})
+    assert case_from_dict(d).data["test"]["duration"] == 0.01
+    q = case_from_dict(d, quick=True)
+    assert q.data["test"]["duration"] == 0.002 and q.data["mesh"]["parameters"]["h"] == 0.03
+    assert q.data["mesh"]["parameters"]["h_fine"] == 0.012        # merged, not replaced
+    path, v = parse_override("conditions.push.value=-0.02")
+    o = case_from_dict(d, overrides={path: v, "test.duration": 0.005})
+    assert o.data["conditions"]["push"]["value"] == -0.02
+    assert o.data["test"]["duration"] == 0.005
+
+
+# -- bad input: one line naming the key and what is allowed -----------------------------------
+@pytest.mark.parametrize("change, message", [
+    ({"extra": {"a": 1}}, "unknown section 'extra' in a case file; allowed: workflow, title"),
+    ({"test": {"load_groups": ["load"], "load_direction": [0, -1], "duration": 0.01,
+               "durration": 1}}, "unknown key 'durration'; [test] takes: load_groups"),
+    ({"test": {"load_groups": ["load"], "load_direction": [0, -1], "duration": "long"}},
+     "duration = 'long' is not allowed; duration must be a number in (0, inf) [s]"),
+    ({"test": {"load_groups": ["load"], "load_direction": [0, -1, 0], "duration": 0.01}},
+     "load_direction must be 2 numbers"),
+    ({"test": {"load_groups": ["load"], "duration": 0.01}}, "load_direction is missing"),
+    ({"mesh": {"file": "nowhere.geo"}}, "[mesh] file = 'nowhere.geo': no such file"),
+    ({"mesh": {"file": str(ROOT / "README.md")}}, "the mesh must be a .geo or .msh file"),
+    ({"conditions": {"p": {"type": "pull", "group": "load"}}},
+     "type = 'pull'; a condition's type must be one of fixed, displacement, velocity"),
+    ({"conditions": {"p": {"type": "velocity", "group": "load", "value": [1, 2],
+                           "component": "y"}}},
+     "a velocity of component 'y' takes one number"),
+    ({"conditions": {"p": {"type": "fixed", "group": "load", "value": 1.0}}},
+     "unknown key 'value'; [conditions.p] takes: group, component"),
+    ({"conditions": {"p": {"type": "fixed", "group": "load"}}}, "needs a velocity condition"),
+    ({"strengths": {"beam": {"f_t": 5e6, "h_c": 1e-3}}}, "give H [Pa] or G_f [J/m^2]"),
+    ({"workflow": "brazilian"}, "the case is for workflow 'brazilian'"),
+    ({"material": {"E": 1e9, "nu": 0.2}}, "give [material] (everywhere) or [materials.REGION]"),
+    ({"damping": {"ratio": 0.1}}, "ratio needs omega"),
+])
+def test_bad_case_is_one_line(change, message):
+    with pytest.raises(CaseError) as e:
+        case_from_dict(_beam(**change), name="my.toml")
+    msg = str(e.value)
+    assert message in msg and "\n" not in msg and msg.startswith("my.toml")
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"conditions": {"push": {"type": "velocity", "group": "lod", "component": "y",
+                              "value": -0.01}}},
+     "[conditions.push] group = 'lod': the mesh has no point/curve/surface group of that name; "
+     "its point/curve/surface groups: beam, bottom"),
+    ({"materials": {"rock": {"E": 1e9, "nu": 0.2}}},
+     "[materials] rock = 'rock': the mesh has no surface group of that name; its surface "
+     "groups: beam"),
+    ({"gauges": {"d": {"group": "load_point", "minus": "mouth"}}}, "minus = 'mouth'"),
+    ({"conditions": {"push": {"type": "velocity", "group": "load", "component": "y",
+                              "value": -0.01}, "r": {"type": "roller", "group": "load_point"}}},
+     "[conditions.r] group = 'load_point': the mesh has no curve group"),
+])
+def test_unknown_group_is_one_line(change, message):
+    c = case_from_dict(_beam(**change), name="my.toml")
+    with pytest.raises(CaseError) as e:
+        c.mesh()
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def _cli(tmp_path, capsys, text: str, *extra) -> tuple[int, str]:
+    case = tmp_path / "my_test.toml"
+    case.write_text(text)
+    rc = cli.main(["run", "case", "--case", str(case), "--out", str(tmp_path / "out"), *extra])
+    err = capsys.readouterr().err.strip()
+    return rc, err
+
+
+GOOD = f"""
+[mesh]
+file = "{(ROOT / 'meshes' / 'three_point_bend.geo').as_posix()}"
+[material]
+E = 1e9
+nu = 0.2
+[conditions.push]
+type = "velocity"
+group = "load"
+component = "y"
+value = -0.01
+[test]
+load_groups = ["load"]
+load_direction = [0, -1]
+duration = 1e-3
+"""
+
+
+@pytest.mark.parametrize("text, extra, message", [
+    (GOOD.replace("nu = 0.2", "nu = 0.2\ncolour = 'red'"), (),
+     "my_test.toml:6: [material] colour: unknown key 'colour'; [material] takes: E, nu"),
+    (GOOD.replace("E = 1e9", "E = '1e9'"), (),
+     "my_test.toml:5: [material] E: E = '1e9' is not allowed; E must be a number in (0, inf) "
+     "[Pa]"),
+    (GOOD + "\n[meshes]\nfile = 'x'\n", (), "my_test.toml:18: meshes: unknown section 'meshes'"),
+    (GOOD.replace("three_point_bend.geo", "missing.geo"), (), "no such file"),
+    (GOOD.replace('group = "load"', 'group = "loading"'), (),
+     "[conditions.push] group = 'loading': the mesh has no point/curve/surface group"),
+    (GOOD, ("--set", "test.duration=-1"),
+     "--set test.duration=-1: test.duration = -1 is not allowed; test.duration must be a number "
+     "in (0, inf) [s]"),
+    (GOOD, ("--set", "conditions.push.vale=1"), "--set conditions.push.vale=1: unknown key "
+     "'vale'"),
+    (GOOD + "value = [", (), "TOML syntax error"),
+])
+def test_cli_bad_case_exit_2_nothing_written(tmp_path, capsys, text, extra, message):
+    rc, err = _cli(tmp_path, capsys, text, *extra)
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert err.startswith("mdemfx run case: error: ")
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_needs_a_case(tmp_path, capsys):
+    assert cli.main(["run", "case", "--out", str(tmp_path / "o")]) == 2
+    assert "needs a case file: --case FILE.toml" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_show_case_lists_the_fixed_keys(capsys):
+    assert cli.main(["show", "case"]) == 0
+    out = capsys.readouterr().out
+    for key in ("mesh.file", "test.duration", "test.unload_at", "hybrid.margin",
+                "strength.G_f", "damping.viscous", "output.every"):
+        assert f"\n{key} " in out
