@@ -26,6 +26,8 @@ Groups of names (see ``__all__``):
 * nodal stresses: nodal_spr, nodal_average;
 * the FEM twin: fem_solve (``mdemfx.fem.solve``), FemSolution, FemMesh, to_dolfinx,
   interaction_integral, and the package :mod:`mdemfx.fem` itself;
+* lab-test case files: load_case, case_from_dict, Case, CaseResult, CaseError
+  (:mod:`mdemfx.case`, ``docs/case_files.md``);
 * errors: InputError, MeshError, EngineError.
 
 Only numpy and the mesh/model modules load with ``import mdemfx``; the engine (numba), the
@@ -81,6 +83,10 @@ _LAZY: dict[str, tuple[str, str]] = {
     "SIF": ("fem", "SIF"),
     # restarts
     "load_simulation": ("io.restart", "load_simulation"),
+    # lab-test case files (TOML)
+    "load_case": ("case", "load_case"), "case_from_dict": ("case", "case_from_dict"),
+    "Case": ("case", "Case"), "CaseResult": ("case", "CaseResult"),
+    "CaseError": ("case", "CaseError"),
 }
 
 __all__ = ["__version__", "InputError", "MeshError", "EngineError", "Material",

@@ -338,7 +338,12 @@ def _check_table(table: Any, keys: Sequence[Parameter], path: tuple, where: _Whe
             v = table[k]
             if _is_table(v):
                 raise CaseError(f"{where(path + (k,))} is a table; {k} must be {p.allowed()}")
-            out[k] = p.check(v, where(path + (k,)))
+            try:
+                out[k] = p.check(v, where(path + (k,)))
+            except CaseError:
+                raise
+            except ParameterError as e:     # the same line, as a CaseError
+                raise CaseError(str(e)) from None
             n = _LEN.get((section, k))
             if n is not None and len(out[k]) != n:
                 raise CaseError(f"{where(path + (k,))} = {_fmt(v)} has {len(out[k])} numbers; "
@@ -796,8 +801,22 @@ class Case:
             sol = fem.solve(self.model(conds))
             start = hybrid_start(sim, sol.displacement, sol.stress, rate=rate, ramp=ramp,
                                  margin=d["hybrid"]["margin"])
+        duration = t["duration"] - (sim.time if start is not None else 0.0)
+        if duration <= 0:
+            raise CaseError(f"{self._where(('test', 'duration'))} = {t['duration']:g} s ends "
+                            f"before the hybrid start at {sim.time:g} s")
         o = d["output"] or {k.name: k.default for k in SCHEMA["output"]}
-        res_dir = series = None
+        series = None
+
+        def frame(s, test):
+            if series is not None and len(test.rows["time"]) % o["every"] == 0:
+                _write_frame(series, s)
+            if on_chunk is not None:
+                on_chunk(s, test)
+
+        # Everything that can be an input error is done: from here on files are written.
+        test = self.lab_test(sim, progress=progress, on_chunk=frame)
+        res_dir = None
         files = {}
         if out is not None:
             from . import io
@@ -806,18 +825,6 @@ class Case:
             if o["xdmf"]:
                 files["xdmf"] = res_dir / f"{o['name']}.xdmf"
                 series = io.XdmfSeries(files["xdmf"], mesh.points, mesh.triangles)
-
-        def frame(s, test):
-            if series is not None and len(test.rows["time"]) % o["every"] == 0:
-                _write_frame(series, s)
-            if on_chunk is not None:
-                on_chunk(s, test)
-
-        test = self.lab_test(sim, progress=progress, on_chunk=frame)
-        duration = t["duration"] - (sim.time if start is not None else 0.0)
-        if duration <= 0:
-            raise CaseError(f"{self._where(('test', 'duration'))} = {t['duration']:g} s ends "
-                            f"before the hybrid start at {sim.time:g} s")
         try:
             if series is not None:
                 _write_frame(series, sim)

@@ -214,11 +214,11 @@ duration = 1e-3
 
 @pytest.mark.parametrize("text, extra, message", [
     (GOOD.replace("nu = 0.2", "nu = 0.2\ncolour = 'red'"), (),
-     "my_test.toml:6: [material] colour: unknown key 'colour'; [material] takes: E, nu"),
+     "my_test.toml:7: [material] colour: unknown key 'colour'; [material] takes: E, nu"),
     (GOOD.replace("E = 1e9", "E = '1e9'"), (),
      "my_test.toml:5: [material] E: E = '1e9' is not allowed; E must be a number in (0, inf) "
      "[Pa]"),
-    (GOOD + "\n[meshes]\nfile = 'x'\n", (), "my_test.toml:18: meshes: unknown section 'meshes'"),
+    (GOOD + "\n[meshes]\nfile = 'x'\n", (), "my_test.toml:17: meshes: unknown section 'meshes'"),
     (GOOD.replace("three_point_bend.geo", "missing.geo"), (), "no such file"),
     (GOOD.replace('group = "load"', 'group = "loading"'), (),
      "[conditions.push] group = 'loading': the mesh has no point/curve/surface group"),

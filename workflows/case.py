@@ -40,18 +40,28 @@ def _parameters() -> ParameterSet:
     out = []
     for sec, keys in SCHEMA.items():
         for p in keys:
-            if sec == "mesh" and p.name == "file":
+            if p.default is None:
                 meaning = p.meaning
             else:
                 d = p.default
-                shown = "none" if d is None else (
-                    ("true" if d else "false") if isinstance(d, bool) else f"{d:g}"
+                shown = (("true" if d else "false") if isinstance(d, bool) else f"{d:g}"
                     if isinstance(d, float) else repr(d) if isinstance(d, str) else str(d))
                 meaning = f"{p.meaning}; default {shown}"
             out.append(Parameter(f"{sec}.{p.name}", None, p.unit, meaning, p.type, lo=p.lo,
                                  hi=p.hi, choices=p.choices, many=p.many, lo_open=p.lo_open,
                                  hi_open=p.hi_open))
-    return ParameterSet("case", out)
+    return _CaseParameters("case", out)
+
+
+class _CaseParameters(ParameterSet):
+    """The listing says what --set takes here (dotted paths) and what "auto" means."""
+
+    def table(self, values=None) -> str:
+        lines = super().table(values).splitlines()
+        lines[-1] = ("change with --set PATH=VALUE (any dotted path into the case file, also "
+                     "conditions.NAME.value or mesh.parameters.NAME); auto: the case file's "
+                     "value, else the default given in the meaning (docs/case_files.md)")
+        return "\n".join(lines)
 
 
 PARAMETERS = _parameters()
@@ -91,7 +101,7 @@ def run(out: str | Path | None = None, quick: bool = False, params: dict | None 
     c = load_case(case, quick=quick, overrides=overrides, origin=origin)
     out = Path(out) if out is not None else Path("results") / "case" / Path(case).stem
     io.check_output_dir(out)
-    c.mesh()            # meshing and the group names checked before anything is written
+    # Case.run meshes and checks the group names (and the hybrid start) before it writes.
     with io.provenance.recording("case", {"case_file": str(case), "quick": quick,
                                           "out": str(out), "overrides": sets,
                                           **{k: v for k, v in (params or {}).items()
