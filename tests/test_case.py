@@ -122,6 +122,42 @@ def test_case_builds_the_public_objects():
     assert c.data["test"]["unload_at"] == 0.5          # defaults filled in
 
 
+def test_elastic_case_equals_the_objects_by_hand(tmp_path):
+    """No strengths, no [damping], no [hybrid]: a Simulation and a LabTest with its defaults
+    (local damping 0.7), the same bits as written by hand; the outputs are there."""
+    import tomllib
+
+    import mdemfx as mx
+
+    d = tomllib.loads(GOOD)
+    d["test"].update(max_steps=300, chunk_steps=100)
+    got = case_from_dict(d).run(tmp_path / "o")
+    mesh = mx.mesh_from_geo(ROOT / "meshes" / "three_point_bend.geo")
+    model = mx.Model(mesh, mx.Material.isotropic(1e9, 0.2), [mx.Velocity("load", "y", -0.01)])
+    sim = mx.Simulation(model)
+    ref = mx.LabTest(sim, load_groups=["load"], load_direction=(0, -1),
+                     chunk_steps=100).run(1e-3, max_steps=300)
+    assert type(got.sim) is mx.Simulation and got.lab.stopped == "max_steps"
+    assert np.array_equal(got.lab.history["load"], ref.history["load"])
+    assert np.array_equal(got.sim.pos, sim.pos)
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
+        "case.h5", "case.xdmf", "case_history.csv", "summary.json"]
+
+
+def test_fracture_case_with_slit_and_tracking_runs():
+    """Per-region strengths from G_f, a frictional slit, tracking with release, damping from a
+    ratio: a FractureSimulation whose joints are the slit's."""
+    from mdemfx import FractureSimulation
+
+    d = _beam()
+    d["test"].update(max_steps=300, chunk_steps=100)
+    r = case_from_dict(d).run()
+    assert isinstance(r.sim, FractureSimulation) and r.sim.tracking.enabled
+    assert r.sim.joints.n > 0 and np.all(r.sim.joints.mu == 0.3)
+    assert r.lab.steps == 300 and r.lab.peak_load > 0 and r.hybrid is None
+    assert "energy_closure" in r.summary
+
+
 def test_quick_and_overrides():
     d = _beam(quick={"test": {"duration": 0.002}, "mesh": {"parameters": {"h": 0.03}}})
     assert case_from_dict(d).data["test"]["duration"] == 0.01
