@@ -63,8 +63,8 @@ REQUIRED = object()
 #: Fixed sections: one table each.
 SCHEMA: dict[str, list[Parameter]] = {
     "mesh": [
-        _p("file", None, "-", ".geo (meshed by gmsh, cached) or .msh file; relative paths "
-           "start at the case file's folder", str),
+        _p("file", None, "-", ".geo (meshed by gmsh, cached) or .msh file (required); "
+           "relative paths start at the case file's folder", str),
         _p("thickness", 1.0, "m", "out-of-plane thickness t", **_POS),
         _p("reorder", True, "-", "renumber nodes and clusters for locality (Morton curve), "
            "as mesh_from_geo does", bool),
@@ -365,8 +365,9 @@ def _check_condition(name: str, table: Any, where: _Where) -> dict:
                         "and its keys)")
     kind = table.get("type")
     if kind not in CONDITION_TYPES:
-        raise CaseError(f"{where(path + ('type',))}: type = {_fmt(kind) if kind is not None else 'missing'}"
-                        f"; a condition's type must be one of {', '.join(CONDITION_TYPES)}")
+        given = "missing" if kind is None else _fmt(kind)
+        raise CaseError(f"{where(path + ('type',))}: type = {given}; a condition's type must "
+                        f"be one of {', '.join(CONDITION_TYPES)}")
     keys, required, nval, _ = CONDITION_TYPES[kind]
     out = _check_table({k: v for k, v in table.items() if k != "type"}, NAMED["conditions"],
                        path, where, required, "conditions", allowed=keys)
@@ -907,8 +908,9 @@ def case_from_dict(data: Mapping, *, base: str | os.PathLike = ".", quick: bool 
     if quick and quick_t:
         bad = [k for k in quick_t if k not in TOP or k in ("quick", "workflow")]
         if bad:
+            secs = ", ".join(k for k in TOP if k not in ("quick", "workflow"))
             raise CaseError(f"{where(('quick', bad[0]))}: [quick] overrides sections of the "
-                            f"case; {bad[0]!r} is not one ({', '.join(k for k in TOP if k not in ('quick', 'workflow'))})")
+                            f"case; {bad[0]!r} is not one ({secs})")
         data = _merge(data, quick_t, name)
     for path, value in (overrides or {}).items():
         path = tuple(path.split(".")) if isinstance(path, str) else tuple(path)

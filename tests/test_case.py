@@ -285,3 +285,29 @@ def test_show_case_lists_the_fixed_keys(capsys):
     for key in ("mesh.file", "test.duration", "test.unload_at", "hybrid.margin",
                 "strength.G_f", "damping.viscous", "output.every"):
         assert f"\n{key} " in out
+
+
+# -- the reference keeps up with the schema --------------------------------------------------
+def test_reference_lists_every_key_and_its_example_loads(tmp_path):
+    """docs/case_files.md has a row for every key of every section, and its complete example
+    (the first TOML block) is a valid case, with and without --quick, down to the groups."""
+    import re
+
+    from mdemfx.case import NAMED, SCHEMA
+
+    text = (ROOT / "docs" / "case_files.md").read_text()
+    sections = {**SCHEMA, **{k: v for k, v in NAMED.items() if k not in ("materials",
+                                                                          "strengths")}}
+    for sec, keys in sections.items():
+        part = text.split(f"### `[{sec}")[1].split("\n### ")[0]
+        for p in keys:
+            assert f"| `{p.name}` |" in part, (sec, p.name)
+    block = re.search(r"```toml\n(.*?)```", text, re.S).group(1)
+    case = tmp_path / "examples" / "beam.toml"
+    case.parent.mkdir()
+    case.write_text(block)
+    (tmp_path / "meshes").symlink_to(ROOT / "meshes")
+    for quick in (False, True):
+        c = load_case(case, quick=quick)
+        assert c.model().discontinuities[0].other_face == "notch_minus"
+        assert c.data["test"]["duration"] == (0.02 if quick else 0.05112)

@@ -1,4 +1,4 @@
-"""A lab test on your own geometry from a TOML case file (mesh, materials, cracks, conditions, test).
+"""A lab test on your own geometry from a TOML case file: mesh, materials, cracks, conditions.
 
 # Your own geometry: ``mdemfx run case --case my_test.toml``
 
