@@ -40,7 +40,6 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import InputError
 from .parameters import Parameter, ParameterError, _fmt
 
 __all__ = ["CaseError", "Case", "CaseResult", "SCHEMA", "NAMED", "CONDITION_TYPES",
@@ -56,8 +55,6 @@ def _p(name, default, unit, meaning, type_=float, **kw) -> Parameter:
 
 
 _POS = {"lo": 0.0, "lo_open": True}
-#: A value that must be given (no default).
-REQUIRED = object()
 
 # -- the schema: section -> keys (a Parameter each: type, range, unit, meaning) ---------------
 #: Fixed sections: one table each.
@@ -273,12 +270,12 @@ def _is_table(v) -> bool:
 
 
 # -- overrides: --quick, --set ---------------------------------------------------------------
-def _merge(base: dict, over: Mapping, where: str) -> dict:
+def _merge(base: dict, over: Mapping) -> dict:
     """``over`` merged into a copy of ``base``: tables key by key, other values replaced."""
     out = copy.deepcopy(base)
     for k, v in over.items():
         if _is_table(v) and _is_table(out.get(k)):
-            out[k] = _merge(out[k], v, where)
+            out[k] = _merge(out[k], v)
         else:
             out[k] = copy.deepcopy(v)
     return out
@@ -772,7 +769,7 @@ class Case:
 
         Files (``[output]``; ``name`` defaults to ``case``): ``<name>_history.csv`` (a row per
         record: time, load, gauges, energies, failure counts), ``<name>.xdmf``/``.h5``
-        (displacement, cluster stress, cluster state), ``summary.json`` (peak, gauges at the
+        (displacement, cluster stress, cluster state, tracked cracks), ``summary.json`` (peak, gauges at the
         peak, unloading, quasi-static check, hybrid start, energy closure with failure, the
         case itself; with provenance while a run is recorded).
 
@@ -874,6 +871,7 @@ def _write_frame(series, s) -> None:
     st = getattr(s, "state", None)
     if st is not None:
         cells["state"] = np.asarray(st, float)
+        cells.update(s.tracking.cell_fields())      # empty without tracking
     if series.times and not s.time > series.times[-1]:
         return          # the run ended on a frame: written already
     series.write(s.time, {"displacement": s.displacement()}, cells)
@@ -900,7 +898,7 @@ def case_from_dict(data: Mapping, *, base: str | os.PathLike = ".", quick: bool 
     where = _Where(name, text, origin or {})
     if not _is_table(data):
         raise CaseError(f"{name}: a case is a table of sections, got {type(data).__name__}")
-    data = dict(data)
+    data = copy.deepcopy(dict(data))         # the caller's dict stays as it was
     quick_t = data.pop("quick", None)
     if quick_t is not None and not _is_table(quick_t):
         raise CaseError(f"{where(('quick',))} must be a table of overrides ([quick.test] "
@@ -911,7 +909,7 @@ def case_from_dict(data: Mapping, *, base: str | os.PathLike = ".", quick: bool 
             secs = ", ".join(k for k in TOP if k not in ("quick", "workflow"))
             raise CaseError(f"{where(('quick', bad[0]))}: [quick] overrides sections of the "
                             f"case; {bad[0]!r} is not one ({secs})")
-        data = _merge(data, quick_t, name)
+        data = _merge(data, quick_t)
     for path, value in (overrides or {}).items():
         path = tuple(path.split(".")) if isinstance(path, str) else tuple(path)
         if path and path[0] == "quick":
@@ -932,7 +930,8 @@ def load_case(path: str | os.PathLike, *, quick: bool = False,
         origin: path -> where an override came from, for messages.
 
     Raises:
-        InputError: a missing or broken file (``FILE:LINE``), or any :class:`CaseError`.
+        InputError: a missing or broken file (``FILE:LINE``), or any :class:`CaseError`
+            (an :class:`~mdemfx.errors.InputError`).
     """
     from .io.case_file import read_toml
 

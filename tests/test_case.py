@@ -6,14 +6,12 @@ from __future__ import annotations
 import csv
 import json
 import runpy
-import sys
 
 import numpy as np
 import pytest
 
 from mdemfx import cli
 from mdemfx.case import CaseError, case_from_dict, load_case, parse_override
-from mdemfx.errors import InputError
 
 from conftest import ROOT
 
