@@ -903,12 +903,12 @@ def case_from_dict(data: Mapping, *, base: str | os.PathLike = ".", quick: bool 
     if quick_t is not None and not _is_table(quick_t):
         raise CaseError(f"{where(('quick',))} must be a table of overrides ([quick.test] "
                         "duration = ..., ...)")
+    bad = [k for k in quick_t or {} if k not in TOP or k in ("quick", "workflow")]
+    if bad:         # checked with or without --quick
+        secs = ", ".join(k for k in TOP if k not in ("quick", "workflow"))
+        raise CaseError(f"{where(('quick', bad[0]))}: [quick] overrides sections of the "
+                        f"case; {bad[0]!r} is not one ({secs})")
     if quick and quick_t:
-        bad = [k for k in quick_t if k not in TOP or k in ("quick", "workflow")]
-        if bad:
-            secs = ", ".join(k for k in TOP if k not in ("quick", "workflow"))
-            raise CaseError(f"{where(('quick', bad[0]))}: [quick] overrides sections of the "
-                            f"case; {bad[0]!r} is not one ({secs})")
         data = _merge(data, quick_t)
     for path, value in (overrides or {}).items():
         path = tuple(path.split(".")) if isinstance(path, str) else tuple(path)

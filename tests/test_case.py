@@ -192,6 +192,7 @@ def test_quick_and_overrides():
     ({"workflow": "brazilian"}, "the case is for workflow 'brazilian'"),
     ({"material": {"E": 1e9, "nu": 0.2}}, "give [material] (everywhere) or [materials.REGION]"),
     ({"damping": {"ratio": 0.1}}, "ratio needs omega"),
+    ({"quick": {"tset": {"duration": 1.0}}}, "[quick] overrides sections of the case; 'tset'"),
 ])
 def test_bad_case_is_one_line(change, message):
     with pytest.raises(CaseError) as e:
