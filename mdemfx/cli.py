@@ -1,11 +1,12 @@
-"""``mdemfx list | show <workflow> | run <workflow> [--quick] [--out DIR] [--case F] [--set N=V]``.
+"""``mdemfx list | show <workflow> | run <workflow> [--quick] [--out DIR] [--case F] [--set N=V] | view DIR``.
 
 A thin dispatcher to workflows/*.py. A workflow is a literate script in ``workflows/`` with a
 module docstring (its first line is the listing), ``PARAMETERS`` (a
 :class:`mdemfx.parameters.ParameterSet`: what ``show`` lists) and ``main(argv) -> int``. The
 folder is the repository's ``workflows/`` next to the package, or ``$MDEMFX_WORKFLOWS``.
 Bad input (:class:`mdemfx.errors.InputError`: parameters, case files, ``--out``) is one line on
-stderr and exit code 2.
+stderr and exit code 2. ``view DIR`` renders the folder's ParaView views (``view.py``, written by
+every workflow next to its XDMF files: :mod:`mdemfx.io.paraview_view`) to PNG files in it.
 """
 from __future__ import annotations
 
@@ -59,7 +60,14 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("args", nargs=argparse.REMAINDER,
                    help="passed to the workflow, e.g. --quick --out DIR --case F.toml "
                         "--set NAME=VALUE")
+    v = sub.add_parser("view", help="render a result folder's ParaView views (view.py) to PNG "
+                                     "with xvfb-run pvbatch")
+    v.add_argument("folder", help="the result folder (a workflow's --out)")
+    v.add_argument("--time", default="last", help="last (default), all, or a time [s]")
+    v.add_argument("--out", help="folder for the PNGs (default: the result folder)")
     a = p.parse_args(argv)
+    if a.cmd == "view":
+        return _view(a)
     if a.cmd == "list":
         for name, line in available().items():
             print(f"{name:24s} {line}")
@@ -80,6 +88,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     finally:
         provenance.set_command_line(None)
+
+
+def _view(a) -> int:
+    """``mdemfx view FOLDER``: the PNGs of its view.py, or a one-line error (exit code 2)."""
+    from .io.paraview_view import render_view
+
+    extra = ["--time", a.time] + (["--out", str(Path(a.out).resolve())] if a.out else [])
+    try:
+        written = render_view(a.folder, *extra)
+    except InputError as e:
+        print(f"mdemfx view: error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(path)
+    return 0
 
 
 if __name__ == "__main__":

@@ -266,6 +266,7 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
                            if r["sigma_n_compressive"] <= 1e-9 * SIGMA],
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="biaxial_crack", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

@@ -630,6 +630,7 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
                    "(mdemfx.failure.FractureSimulation); run with --failure",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="brazilian", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

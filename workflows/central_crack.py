@@ -279,6 +279,7 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
                 "values averaged over the two tips; band = the paper's failed-cluster band",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="central_crack", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

@@ -463,6 +463,7 @@ def _run(out: str | Path, quick: bool, progress: bool,
         "run_wall_s": {t: runs[t]["run_wall_s"] for t in tags},
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="l_panel", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

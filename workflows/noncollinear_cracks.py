@@ -185,6 +185,7 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
                 "y = z x x)",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="noncollinear_cracks", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

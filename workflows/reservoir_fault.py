@@ -414,6 +414,7 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
         "poroelastic_check": poro, "crossings": cross, "initiation_angles": angles,
         "rows": rows, "sigma_v_scaling_rows": scale_rows, "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="reservoir_fault", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

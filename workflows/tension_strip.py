@@ -494,6 +494,7 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
                 "and unloaded again (neighbours in series with the band)",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="tension_strip", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

@@ -548,6 +548,7 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
                    "cluster failure (mdemfx.failure.FractureSimulation); run with --failure",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="three_point_bend", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

@@ -16,6 +16,8 @@ complete new one, never a partial one.
   :func:`write_summary` adds to ``summary.json``.
 * :mod:`mdemfx.io.progress`: progress bars (tqdm) and progress lines.
 * :mod:`mdemfx.io.case_file`: TOML case files.
+* :mod:`mdemfx.io.paraview_view`: :func:`write_view` (``view.py``, a ParaView state script
+  next to a folder's XDMF files), :func:`render_view` (its PNGs through ``xvfb-run pvbatch``).
 """
 from __future__ import annotations
 
@@ -23,11 +25,12 @@ from .plots import plot_history, plot_mesh_field, render_pyvista
 from . import progress, provenance
 from .results import (History, ResultsDir, atomic_output, check_output_dir, to_jsonable,
                       write_csv, write_summary)
+from .paraview_view import render_view, write_view
 from .xdmf import VOIGT_SUFFIXES, XdmfSeries, is_voigt_name, write_xdmf_static
 
 __all__ = [
     "XdmfSeries", "write_xdmf_static", "VOIGT_SUFFIXES", "is_voigt_name",
     "ResultsDir", "History", "atomic_output", "write_summary", "write_csv", "to_jsonable",
     "check_output_dir", "progress", "provenance",
-    "plot_history", "plot_mesh_field", "render_pyvista",
+    "plot_history", "plot_mesh_field", "render_pyvista", "write_view", "render_view",
 ]
