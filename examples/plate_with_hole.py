@@ -50,6 +50,7 @@ print(f"FEM: reaction {sol.reaction_of('right')[0] / 1e3:.2f} kN; "
 io.write_xdmf_static(OUT / "plate.xdmf", mesh.points, mesh.triangles,
                      {"u_mdem": sim.displacement(), "u_fem": sol.displacement},
                      {"stress_mdem": sim.cluster_stress(), "stress_fem": sol.stress})
+io.write_view(OUT, title="plate with a hole")   # view.py: `mdemfx view` or pvbatch renders it
 io.plot_mesh_field(OUT / "sxx.png", mesh.points, mesh.triangles, sim.cluster_stress()[:, 0] / 1e6,
                    title="MDEM σ'_xx [MPa]", label="MPa", cmap="coolwarm")
 print(f"wrote {OUT}")

@@ -192,3 +192,34 @@ def test_view_reports_a_failing_script(tmp_path):
     (tmp_path / "view.py").write_text("import sys\nraise RuntimeError('no such array: foo')\n")
     with pytest.raises(InputError, match=r"pvbatch failed on .*view.py.*no such array: foo"):
         render_view(tmp_path)
+
+
+def test_pyvista_picture_cuts_nothing(tmp_path):
+    """render_pyvista: a long title and colour-bar title and wide labels stay inside the
+    picture (a margin of background all round), the bar's title apart from its labels; a
+    categorical field shows the fixed state colours."""
+    pytest.importorskip("pyvista")
+    from mdemfx.io.plots import STATE_LABELS, render_pyvista
+
+    m = grid_mesh(30, 10, 0.3, 0.1)
+    c = m.points[m.triangles].mean(axis=1)
+    v = -2.3456e-7 + 1e-6 * c[:, 0]
+    for size in ((1024, 768), (480, 360)):
+        p = render_pyvista(tmp_path / "f.png", m.points, m.triangles, v,
+                           "maximum principal stress sigma_1 [MPa] (tension positive)",
+                           title="Three-point bend, h = 3 mm, at the end of the unloading "
+                                 "(displacement x 50)", window_size=size)
+        img = _image(p)
+        assert img.shape[:2] == size[::-1]
+        white = np.all(img == 255, axis=2)
+        for border in (white[:4], white[-4:], white[:, :4], white[:, -4:]):
+            assert border.all()                            # nothing touches the edges
+        # rows below the mesh: the bar's title, white rows, then the bar with its labels
+        rows = ~white[int(0.75 * size[1]):].all(axis=1)
+        runs = np.flatnonzero(np.diff(rows.astype(int)) == 1)
+        assert len(runs) >= 2, runs
+    state = np.where(np.abs(c[:, 0] - 0.15) < 0.01, 2, 0).astype(float)
+    img = _image(render_pyvista(tmp_path / "s.png", m.points, m.triangles, state,
+                                "cluster state", categories=STATE_LABELS))
+    for code in (0, 2):
+        assert np.all(img == _rgb(code), axis=2).sum() > 1000

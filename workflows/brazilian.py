@@ -519,9 +519,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
         if H is not None:
             io.render_pyvista(res_dir / f"crack_{tag}.png", mesh.points, mesh.triangles,
                               np.asarray(sim.state, float),
-                              "cluster state (0 elastic, 1 softening, 2 discrete)",
-                              title=f"Brazilian disc, H = {H / MPA:g} MPa, at the end",
-                              clim=(0.0, 2.0))
+                              "cluster state", categories=io.plots.STATE_LABELS,
+                              title=f"Brazilian disc, H = {H / MPA:g} MPa, at the end")
             cl = energy_closure(hist)
             info["energy_closure"] = {k: v_ for k, v_ in cl.items() if k != "error"}
             info["crack"] = crack_info(mesh, sim)

@@ -382,8 +382,8 @@ def _run(out: str | Path, quick: bool, progress: bool,
         fine_discrete_inside = d_inside
         io.plot_mesh_field(res_dir / f"state_{tag}.png", mesh.points, mesh.triangles,
                            np.asarray(sim.state, float),
-                           f"L-shaped panel {tag}: cluster state at the end", "viridis",
-                           "0 elastic, 1 softening, 2 discrete", vmin=0.0, vmax=2.0)
+                           f"L-shaped panel {tag}: cluster state at the end",
+                           label="cluster state", categories=io.plots.STATE_LABELS)
         cl = energy_closure(res.history)
         inside = bool(path_inside_envelope(path, ref.CRACK_ENVELOPE_ASSUMED)) if len(path) else None
         runs[tag] = {

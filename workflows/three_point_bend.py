@@ -407,8 +407,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             info["band"] = band_on_lattice(m, sim, hf) if lattice else None
             io.render_pyvista(res_dir / f"crack_{tag}.png", m.points, m.triangles,
                               np.asarray(sim.state, float),
-                              "cluster state (0 elastic, 1 softening, 2 discrete)",
-                              displacement=sim.displacement(), scale=50.0, clim=(0.0, 2.0),
+                              "cluster state", categories=io.plots.STATE_LABELS,
+                              displacement=sim.displacement(), scale=50.0,
                               title=f"Three-point bend, {tag}, at the end (displacement x 50)")
         runs[tag] = info
         if progress:

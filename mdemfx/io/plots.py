@@ -22,7 +22,18 @@ import numpy as np
 
 from .results import atomic_output
 
-__all__ = ["plot_history", "plot_mesh_field", "render_pyvista"]
+__all__ = ["plot_history", "plot_mesh_field", "render_pyvista", "STATE_LABELS",
+           "CATEGORY_COLOURS"]
+
+#: Cluster state codes (``FractureSimulation.state``) and their names, for ``categories=``.
+STATE_LABELS: dict[int, str] = {-1: "cannot fail", 0: "intact", 1: "softening", 2: "discrete"}
+
+#: Fixed colours of the cluster states (the same in the ParaView views,
+#: :data:`mdemfx.io.paraview_view.STATE_COLOURS`): RGB in [0, 1].
+CATEGORY_COLOURS: dict[int, tuple[float, float, float]] = {
+    -1: (0.55, 0.55, 0.55), 0: (0.80, 0.86, 0.93), 1: (1.00, 0.65, 0.00), 2: (0.80, 0.00, 0.00)}
+_FALLBACK_COLOURS = ((0.12, 0.47, 0.71), (0.17, 0.63, 0.17), (0.58, 0.40, 0.74),
+                     (0.55, 0.34, 0.29))
 
 
 def _figure(figsize: tuple[float, float]):
@@ -133,7 +144,7 @@ def plot_mesh_field(path_png: str | os.PathLike, points: np.ndarray, triangles: 
                     values: np.ndarray, title: str | None = None, cmap: str = "viridis",
                     label: str = "", *, vmin: float | None = None, vmax: float | None = None,
                     edges: bool = False, figsize: tuple[float, float] = (6.4, 5.0),
-                    dpi: int = 120) -> Path:
+                    dpi: int = 120, categories: Mapping[int, str] | None = None) -> Path:
     """A field on the triangle mesh with matplotlib ``tripcolor`` (fast, no OpenGL).
 
     Args:
@@ -150,11 +161,25 @@ def plot_mesh_field(path_png: str | os.PathLike, points: np.ndarray, triangles: 
         edges: draw the triangle edges.
         figsize: figure size [inch].
         dpi: resolution of the PNG.
+        categories: integer code -> label of a categorical cell field (e.g.
+            :data:`STATE_LABELS`): the fixed colours of :data:`CATEGORY_COLOURS` and a colour
+            bar of labels; ``cmap``, ``vmin``, ``vmax`` are then ignored.
 
     Returns:
         ``path_png`` as a Path.
     """
     from matplotlib.tri import Triangulation
+
+    norm = None
+    if categories is not None:
+        from matplotlib.colors import BoundaryNorm, ListedColormap
+
+        categories = {int(k): str(v) for k, v in categories.items()}
+        span = list(range(min(categories), max(categories) + 1))
+        cmap = ListedColormap([CATEGORY_COLOURS.get(c, _FALLBACK_COLOURS[i % len(
+            _FALLBACK_COLOURS)]) for i, c in enumerate(span)])
+        norm = BoundaryNorm(np.arange(span[0] - 0.5, span[-1] + 1.0), len(span))
+        vmin = vmax = None
 
     p, t = _check_mesh(points, triangles)
     v = np.asarray(values, dtype=np.float64)
@@ -165,7 +190,7 @@ def plot_mesh_field(path_png: str | os.PathLike, points: np.ndarray, triangles: 
     if where == "cell":
         tri = Triangulation(p[:, 0], p[:, 1], t, mask=bad if bad.any() else None)
         art = ax.tripcolor(tri, facecolors=np.where(bad, 0.0, v), cmap=cmap, vmin=vmin,
-                           vmax=vmax, shading="flat",
+                           vmax=vmax, shading="flat", norm=norm,
                            edgecolors="k" if edges else "face", linewidth=0.2 if edges else 0)
     else:
         mask = bad[t].any(axis=1) if bad.any() else None
@@ -174,10 +199,13 @@ def plot_mesh_field(path_png: str | os.PathLike, points: np.ndarray, triangles: 
                            shading="gouraud")
         if edges:
             ax.triplot(tri, color="k", linewidth=0.2)
-    if (vmin is None or vmax is None) and np.isfinite(v).any():
+    if norm is None and (vmin is None or vmax is None) and np.isfinite(v).any():
         lo, hi = np.nanmin(v[np.isfinite(v)]), np.nanmax(v[np.isfinite(v)])
         art.set_clim(lo if vmin is None else vmin, hi if vmax is None else vmax)
-    fig.colorbar(art, ax=ax, label=label)
+    bar = fig.colorbar(art, ax=ax, label=label)
+    if categories is not None:
+        bar.set_ticks(sorted(categories), labels=[categories[c] for c in sorted(categories)])
+        bar.ax.tick_params(length=0)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -238,7 +266,8 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
                    values: np.ndarray, name: str, displacement: np.ndarray | None = None,
                    scale: float = 1.0, *, cmap: str = "viridis", show_edges: bool = False,
                    window_size: tuple[int, int] = (1024, 768), title: str | None = None,
-                   clim: tuple[float, float] | None = None) -> Path:
+                   clim: tuple[float, float] | None = None,
+                   categories: Mapping[int, str] | None = None) -> Path:
     """Render a mesh field off screen with pyvista (VTK) and save a screenshot.
 
     Args:
@@ -253,8 +282,16 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
         cmap: colour map name.
         show_edges: draw triangle edges.
         window_size: image size (width, height) [pixel].
-        title: text drawn in the upper-left corner.
+        title: text drawn centred above the mesh (its font shrinks to fit the width).
         clim: colour range (min, max); default the data range.
+        categories: integer code -> label of a categorical field (e.g.
+            :data:`STATE_LABELS`): one fixed colour per code (:data:`CATEGORY_COLOURS`,
+            the cluster-state colours of the ParaView views) and a legend of labels instead
+            of a continuous colour bar; ``clim`` is then ignored.
+
+    The picture is laid out so that nothing is cut: the mesh in the upper part (flat,
+    unlit colours), the colour bar horizontal below it with its title above the bar and
+    at most five labels in ``%.3g``, the title centred on top.
 
     Returns:
         ``path_png`` as a Path.
@@ -274,9 +311,12 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
             raise ValueError(f"displacement must have shape ({len(p)}, 2), got {d.shape}")
         xyz[:, :2] += float(scale) * d[:, :2]
     if any(m in sys.modules for m in _CLASHING_MODULES):
+        cats = None if categories is None else {str(int(k)): str(v)
+                                                for k, v in categories.items()}
         return _render_in_subprocess(path_png, points, triangles, values, name, displacement,
                                      scale, cmap=cmap, show_edges=show_edges,
-                                     window_size=window_size, title=title, clim=clim)
+                                     window_size=window_size, title=title, clim=clim,
+                                     categories=cats)
     path = Path(path_png)
 
     _prefer_egl()
@@ -292,17 +332,49 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
     else:
         mesh.point_data[name] = v
 
+    width, height = (int(window_size[0]), int(window_size[1]))
+    # The colour bar: labels below it, its title drawn as a text of its own above it (VTK
+    # puts a bar's title right against its labels, and they overlapped at this size).
+    bar = {"title": "", "color": "black", "vertical": False, "fmt": "%.3g",
+           "n_labels": 5 if width >= 600 else 3, "position_x": 0.15, "position_y": 0.045,
+           "width": 0.70, "height": 0.10, "label_font_size": max(9, min(15, width // 64)),
+           "font_family": "arial", "unconstrained_font_size": True}
+    bar_title_y = (0.045 + 0.10) * height + 4       # above the bar [pixel]
+    extra: dict = {}
+    if categories is not None:
+        categories = {int(k): str(v) for k, v in categories.items()}
+        codes = sorted(categories)
+        from matplotlib.colors import ListedColormap
+
+        span = range(codes[0], codes[-1] + 1)
+        cmap = ListedColormap([CATEGORY_COLOURS.get(c, _FALLBACK_COLOURS[i % len(
+            _FALLBACK_COLOURS)]) for i, c in enumerate(span)])
+        clim = (codes[0] - 0.5, codes[-1] + 0.5)
+        extra = {"annotations": {float(c): categories[c] for c in codes},
+                 "n_colors": len(span)}
+        bar.update(n_labels=0, position_y=0.095, height=0.09)
+        bar_title_y = 0.11 * height                     # below it: the labels are above
     plotter = None
     try:
-        plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
+        plotter = pv.Plotter(off_screen=True, window_size=[width, height])
         plotter.set_background("white")
         plotter.add_mesh(mesh, scalars=name, preference=where, cmap=cmap, clim=clim,
-                         show_edges=show_edges, nan_color="lightgray",
-                         scalar_bar_args={"title": name, "color": "black", "vertical": True})
+                         show_edges=show_edges, nan_color="lightgray", lighting=False,
+                         scalar_bar_args=bar, **extra)
+        for sb in plotter.scalar_bars.values():
+            sb.SetTextPositionToPrecedeScalarBar()      # labels below, annotations above
+        bt_size = max(10, min(18, int(0.92 * width / (0.55 * max(len(name), 1)))))
+        bt = plotter.add_text(name, position=(0.5 * width, bar_title_y),
+                              font_size=bt_size // 2, color="black")
+        bt.GetTextProperty().SetJustificationToCentered()
         if title:
-            plotter.add_text(title, position="upper_left", font_size=12, color="black")
-        plotter.view_xy()
-        plotter.reset_camera()
+            # VTK text does not wrap: shrink the font until the title fits the width
+            # (size in pixels; pyvista's font_size is half of it for positioned text).
+            size = max(12, min(28, int(0.92 * width / (0.55 * max(len(title), 1)))))
+            text = plotter.add_text(title, position=(0.5 * width, height - 1.6 * size),
+                                    font_size=size // 2, color="black")
+            text.GetTextProperty().SetJustificationToCentered()
+        _frame_camera(plotter, xyz, width, height)
         image = plotter.screenshot(None, return_img=True)
     except Exception as e:  # noqa: BLE001 - any VTK/GL failure means "cannot render here"
         raise RuntimeError(
@@ -318,6 +390,25 @@ def render_pyvista(path_png: str | os.PathLike, points: np.ndarray, triangles: n
                            "here; use plot_mesh_field() instead")
     _write_png(path, np.asarray(image))
     return path
+
+
+def _frame_camera(plotter, xyz: np.ndarray, width: int, height: int) -> None:
+    """Parallel view from +z with the mesh in the band between the colour bar (bottom 22 %)
+    and the title (top 10 %), 4 % margins left and right."""
+    lo, hi = xyz.min(axis=0), xyz.max(axis=0)
+    w, h = max(hi[0] - lo[0], 1e-30), max(hi[1] - lo[1], 1e-30)
+    area_w, area_h = 0.92 * width, 0.68 * height
+    s = max(w / area_w, h / area_h)                  # metres per pixel
+    cx = 0.5 * (lo[0] + hi[0])
+    # the mesh's centre at 22 % + 34 % of the height from the bottom
+    cy = 0.5 * (lo[1] + hi[1]) + (0.5 - 0.56) * height * s
+    cam = plotter.camera
+    cam.parallel_projection = True
+    cam.focal_point = (cx, cy, 0.0)
+    cam.position = (cx, cy, 1.0)
+    cam.up = (0.0, 1.0, 0.0)
+    cam.parallel_scale = 0.5 * height * s
+    plotter.renderer.ResetCameraClippingRange()
 
 
 def _write_png(path: Path, image: np.ndarray) -> None:
