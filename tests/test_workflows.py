@@ -52,7 +52,7 @@ def test_fem_equivalence_outputs(fem_equivalence):
     _, out, s = fem_equivalence
     for name in ("summary.json", "mdem.xdmf", "mdem.h5", "fem.xdmf", "fem.h5", "mdem_relax.xdmf",
                  "history_relax-small-strain.csv", "convergence.png",
-                 "displacement_difference.png", "stress_yy_mdem.png"):
+                 "displacement_difference.png", "stress_yy_mdem.png", "view.py"):
         assert (out / name).is_file() and (out / name).stat().st_size > 100, name
     header = (out / "history_relax-small-strain.csv").read_text().splitlines()[0]
     assert "unbalanced_ratio" in header and "reaction_bottom_y" in header

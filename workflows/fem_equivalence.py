@@ -269,7 +269,9 @@ def _run(out, quick: bool, p: dict, progress: bool) -> dict:
                  "comparison; co-rotational figures are the geometric nonlinearity"),
         "wall_s": time.perf_counter() - t_start,
     })
-    io.write_view(res_dir, title="fem_equivalence", required=False)   # view.py for ParaView
+    # view.py for ParaView; the relaxation series' clock is the step
+    io.write_view(res_dir, title="fem_equivalence", required=False,
+                  clocks={"mdem_relax.xdmf": ("step", 1.0, "")})
     io.write_summary(res_dir / "summary.json", summary)
     _log(f"done in {summary['wall_s']:.1f} s -> {res_dir}")
     return summary

@@ -414,7 +414,9 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
         "poroelastic_check": poro, "crossings": cross, "initiation_angles": angles,
         "rows": rows, "sigma_v_scaling_rows": scale_rows, "wall_s": time.perf_counter() - t0,
     })
-    io.write_view(res_dir, title="reservoir_fault", required=False)   # view.py for ParaView
+    # view.py for ParaView; the fault series' clock is ΔP [MPa]
+    io.write_view(res_dir, title="reservoir_fault", required=False,
+                  clocks={f"fault_mu{mu:g}.xdmf": ("dP", 1.0, "MPa") for mu in (0.6, 1.0)})
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

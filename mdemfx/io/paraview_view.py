@@ -45,7 +45,7 @@ import pprint
 import shutil
 import subprocess
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 from xml.etree import ElementTree as ET
 
 import numpy as np
@@ -54,8 +54,8 @@ from ..errors import InputError
 from .plots import CATEGORY_COLOURS, STATE_LABELS
 from .results import _write_text_atomic
 
-__all__ = ["write_view", "view_spec", "render_view", "STATE_COLOURS", "WARP_FRACTION",
-           "VIEW_SCRIPT"]
+__all__ = ["write_view", "view_spec", "render_view", "pvbatch_command", "STATE_COLOURS",
+           "WARP_FRACTION", "VIEW_SCRIPT", "DEFAULT_CLOCK"]
 
 VIEW_SCRIPT = "view.py"
 """File name of the view script in a result folder."""
@@ -66,6 +66,9 @@ WARP_FRACTION = 0.05
 STATE_COLOURS: dict[int, tuple[str, tuple[float, float, float]]] = {
     k: (STATE_LABELS[k], CATEGORY_COLOURS[k]) for k in sorted(STATE_LABELS)}
 """Cluster state code -> (legend label, RGB in [0, 1]) used by every view (fixed, categorical)."""
+
+DEFAULT_CLOCK: tuple[str, float, str] = ("t", 1e3, "ms")
+"""How a series' time values are shown in the titles: (label, factor, unit); XDMF time in s."""
 
 _WARP_NAMES = ("displacement", "displacement_mdem", "u_mdem", "u")
 _STRESS_NAMES = ("stress", "stress_mdem", "sigma")
@@ -201,7 +204,8 @@ def _xdmf_files(folder: Path) -> list[Path]:
 
 
 def write_view(folder: str | os.PathLike, xdmf_files: Iterable[str | os.PathLike] | None = None,
-               *, title: str | None = None, required: bool = True) -> Path | None:
+               *, title: str | None = None, required: bool = True,
+               clocks: Mapping[str, tuple[str, float, str]] | None = None) -> Path | None:
     """Write ``view.py`` (a ParaView state script) for the XDMF results in ``folder``.
 
     Call it after the XDMF files are written (a workflow's last step). The script is written
@@ -214,6 +218,10 @@ def write_view(folder: str | os.PathLike, xdmf_files: Iterable[str | os.PathLike
         title: the study's name for the pictures' titles (default: the folder's name).
         required: raise when there is no XDMF file; False: write nothing and return None
             (a workflow whose options wrote no XDMF file).
+        clocks: XDMF file name -> (label, factor, unit) of its time values in the titles
+            (``label = time × factor unit``); default :data:`DEFAULT_CLOCK`, time in
+            seconds shown in ms. For series whose clock is not a time: a step number
+            (``("step", 1, "")``) or a load (``("dP", 1, "MPa")``).
 
     Returns:
         The path of ``view.py`` (None: no XDMF file and ``required=False``).
@@ -238,6 +246,9 @@ def write_view(folder: str | os.PathLike, xdmf_files: Iterable[str | os.PathLike
     spec = {"title": title or folder.resolve().name,
             "state_colours": {str(k): [lbl, list(rgb)] for k, (lbl, rgb) in STATE_COLOURS.items()},
             "files": [view_spec(f) for f in files]}
+    for entry in spec["files"]:
+        label, factor, unit = (clocks or {}).get(entry["file"], DEFAULT_CLOCK)
+        entry["clock"] = [str(label), float(factor), str(unit)]
     text = _TEMPLATE.replace("@SPEC@", pprint.pformat(spec, indent=1, width=96, sort_dicts=False))
     return _write_text_atomic(folder / VIEW_SCRIPT, text)
 
@@ -532,7 +543,8 @@ def show_file(spec, out, times_wanted, width):
                     lut.RescaleTransferFunction(-m, m)
                 else:
                     lut.RescaleTransferFunction(0.0, max(hi, 1e-12))
-            when = "" if t is None else f", t = {t * 1e3:.4g} ms"
+            label, factor, unit = spec.get("clock", ["t", 1e3, "ms"])
+            when = "" if t is None else f", {label} = {t * factor:.4g} {unit}".rstrip()
             title.Text = f"{SPEC['title']}: {stem}, {what}{when}{warp_note}"
             pvs.Render(view)
             suffix = "" if k is None else f"_{k:04d}"
