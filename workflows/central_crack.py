@@ -249,12 +249,16 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
     io.plot_history(res_dir / "mesh_study.png", [s["n_clusters"] for s in study],
                     {"|error K_I|": [s["err_KI"] for s in study],
                      "|error K_II|": [s["err_KII"] for s in study]},
-                    "clusters", "max error / σ√(πa)", logy=True, title="Mesh study, β = 30°")
+                    "number of clusters", "max error / σ√(πa)", logy=True,
+                    title="Mesh study, β = 30°")
     t = keep["tips"][-1]
+    KIx, KIIx = exact(30.0)       # what the fit's extrapolation to x_c = 0 should give
     io.plot_history(res_dir / "kstar_beta30.png", t["x_c"] / A,
                     {"K*_I": t["KI_star"] / k0, "K*_II": t["KII_star"] / k0}, "x_c / a",
                     "K* / σ√(πa)", title="K*(x_c) ahead of a tip, β = 30° (fit range shaded)",
-                    span=(fit[0] / A, fit[1] / A))
+                    span=(fit[0] / A, fit[1] / A),
+                    references={"K_I exact": np.full(len(t["x_c"]), KIx / k0),
+                                "K_II exact": np.full(len(t["x_c"]), KIIx / k0)})
     sim, model = keep["sim"], keep["model"]
     io.write_xdmf_static(res_dir / "beta30_slit.xdmf", model.mesh.points, model.mesh.triangles,
                          {"displacement": sim.displacement(), "internal_force": sim.internal_forces()},

@@ -170,7 +170,14 @@ def _run(out, quick: bool, progress: bool, p: dict) -> dict:
         marks[f"FEM K_I {lab}"] = ([r["theta"] for r in sel], [r["K_I_fem"] / k0 for r in sel])
         marks[f"MDEM K_II {lab}"] = ([r["theta"] for r in sel], [r["K_II"] / k0 for r in sel])
         marks[f"FEM K_II {lab}"] = ([r["theta"] for r in sel], [r["K_II_fem"] / k0 for r in sel])
-    io.plot_history(res_dir / "sif_vs_theta.png", th, {"single crack K_I": np.cos(np.radians(th)) ** 2},
+    for inner in (True, False):    # the exact K_I of two collinear cracks (θ = 0)
+        ex = [r for r in zero if r["inner"] == inner and r["tip_x"] > 0 and "K_I_exact" in r]
+        if ex:
+            marks[f"exact K_I {'inner' if inner else 'outer'} (θ = 0)"] = (
+                [0.0] * len(ex), [r["K_I_exact"] / k0 for r in ex])
+    thf = np.linspace(th.min(), th.max(), 91)      # the reference as a smooth curve
+    io.plot_history(res_dir / "sif_vs_theta.png", thf,
+                    {"single crack K_I (exact)": np.cos(np.radians(thf)) ** 2},
                     "θ [deg]", "K / σ√(πa)", title="Two symmetric cracks (right crack's tips)",
                     markers=marks)
     summary.clear()

@@ -64,6 +64,11 @@ LOAD_PERIODS = (12, 24)  # loading time in flexural periods T1, quick and full (
 #: cluster turns discrete and arrests the opening of the band there (the load rose by up to
 #: 20 % at each transition); a viscous force ρ c v is the same on every mesh.
 DAMPING_RATIO = 0.1
+#: Unloading: the load-point velocity goes from +v to −v over this many flexural periods T1
+#: (LabTest's reverse_steps, in chunk-sized stages). 0: at once, as a test machine does; the
+#: sudden reversal excites the beam (the force–CMOD curve jumps and rings after it), a ramp
+#: over a few periods gives a quasi-static unloading branch (README: measured).
+REVERSE_PERIODS = 0.0
 UNLOAD_AT = 0.5     # unload when the load has fallen to this fraction of the peak
 #: Clusters beside the notch, below its tip, on the lattice meshes (quick: 3 ×): the same on
 #: every mesh of the objectivity study, so that only the clusters where the crack runs change
@@ -113,6 +118,9 @@ PARAMETERS = ParameterSet("three_point_bend", [
               "of the peak", lo=0.0, hi=1.0),
     Parameter("damping_ratio", DAMPING_RATIO, "-", "mass-proportional damping, fraction of "
               "critical of the first flexural mode", lo=0.0, hi=1.0),
+    Parameter("reverse_periods", REVERSE_PERIODS, "-", "unloading: the load-point velocity "
+              "turns from +v to -v over this many flexural periods (0: at once; 3: a "
+              "quasi-static unloading branch)", lo=0.0),
 ])
 
 #: Filled by :func:`run`.
@@ -279,8 +287,12 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
                 cells.update(s.tracking.cell_fields())
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
+    # The reversal's length in steps (0: at once); before it nothing differs.
+    reverse = (int(np.ceil(REVERSE_PERIODS * flexural_period() / sim.stage_dt(damping())))
+               if REVERSE_PERIODS > 0 else 0)
     test = LabTest(sim, load_groups=["load"], load_direction=(0, -1), gauges=gauges,
                    unload_at=UNLOAD_AT, chunk_steps=200, damping=damping(),
+                   reverse_steps=reverse,
                    name=f"three_point_bend {mesh.n_cells}",
                    progress=progress, on_chunk=frame)
     res = test.run(max_time - sim.time)
@@ -328,6 +340,7 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False,
                  "E": p["E"], "NU": p["nu"], "RHO": p["rho"], "F_T": p["f_t"],
                  "H_SOFT": p["H"], "H_C": p["h_c"], "UNLOAD_AT": p["unload_at"],
                  "DAMPING_RATIO": p["damping_ratio"],
+                 "REVERSE_PERIODS": p["reverse_periods"],
                  "ROCK": Material.isotropic(p["E"], p["nu"], p["rho"], plane="stress",
                                             name="berea")}
     if p["load_periods"] is not None:
@@ -439,10 +452,27 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             log(f"[three_point_bend] {tag} from zero: peak {zr.peak_load / 1e3:.3f} kN "
                 f"(hybrid {100 * hybrid_cmp['peak_rel_diff']:+.2f} %), {zr.steps} steps "
                 f"(hybrid {a_['steps']})")
-    io.plot_history(res_dir / "force_cmod.png", hist["cmod"] / MM, {"load [kN]": hist["load"] / 1e3},
-                    "CMOD [mm]", "load [kN]", title="Three-point bend: force–CMOD (Fig. 12)")
-    io.plot_history(res_dir / "force_deflection.png", hist["deflection"] / MM,
-                    {"load [kN]": hist["load"] / 1e3}, "load-point deflection [mm]", "load [kN]")
+    # The references the repository has: the elastic FEM compliances of the notched beam
+    # (CMOD and load point) and the LEFM peak load (Guinea et al. 1998, K_IC = √(E G_f));
+    # no test data of the paper's Fig. 12 is in the repository.
+    from mdemfx.io.plots import plot_curves_regions
+
+    p_ref = np.array([0.0, 1.1 * float(np.nanmax(hist["load"]))])
+    lefm = ([0.0, float(np.nanmax(hist["cmod"])) / MM], [el["P_lefm"] / 1e3] * 2)
+    plot_curves_regions(res_dir / "force_cmod.png",
+                        {f"MDEM {main_tag}": (hist["cmod"] / MM, hist["load"] / 1e3)},
+                        "CMOD [mm]", "load [kN]", title="Three-point bend: force–CMOD (Fig. 12)",
+                        references={"elastic (FEM compliance)": (
+                            el["cmod_per_load_fem"] * p_ref / MM, p_ref / 1e3),
+                            "LEFM peak load (Guinea et al. 1998)": lefm})
+    lefm = ([0.0, float(np.nanmax(hist["deflection"])) / MM], [el["P_lefm"] / 1e3] * 2)
+    plot_curves_regions(res_dir / "force_deflection.png",
+                        {f"MDEM {main_tag}": (hist["deflection"] / MM, hist["load"] / 1e3)},
+                        "load-point deflection [mm]", "load [kN]",
+                        references={"elastic (FEM stiffness)": (
+                            p_ref / el["stiffness_fem"] / MM, p_ref / 1e3),
+                            "LEFM peak load (Guinea et al. 1998)": lefm},
+                        title="Three-point bend: force–deflection")
     objectivity = None
     if failure and len(sizes) > 1:
         # Curves overlaid on a common CMOD grid (the loading branch).

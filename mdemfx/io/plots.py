@@ -61,6 +61,7 @@ def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
                  logy: bool = False, title: str | None = None, *,
                  markers: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None,
                  span: tuple[float, float] | None = None,
+                 references: Mapping[str, Sequence[float] | np.ndarray] | None = None,
                  figsize: tuple[float, float] = (6.4, 4.0), dpi: int = 120) -> Path:
     """Line plot of one or more curves against a common x (e.g. load-displacement, energies).
 
@@ -75,6 +76,8 @@ def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
         markers: legend label -> (x, y) point sets drawn as markers only (e.g. computed
             values over an analytical curve).
         span: an x interval to shade (e.g. a fit range).
+        references: legend label -> (m,) reference or analytical values on the same x, drawn
+            as dashed lines without markers (e.g. the exact K a fit should reach).
         figsize: figure size [inch].
         dpi: resolution of the PNG.
 
@@ -94,6 +97,11 @@ def plot_history(path_png: str | os.PathLike, x: Sequence[float] | np.ndarray,
         if ya.shape != xa.shape:
             raise ValueError(f"curve {label!r} has {ya.size} values, x has {xa.size}")
         ax.plot(xa, ya, label=str(label), marker="." if xa.size < 40 else None)
+    for k, (label, y) in enumerate((references or {}).items()):
+        ya = np.asarray(y, dtype=np.float64).ravel()
+        if ya.shape != xa.shape:
+            raise ValueError(f"reference {label!r} has {ya.size} values, x has {xa.size}")
+        ax.plot(xa, ya, label=str(label), linestyle="--", color=("k", "0.45", "0.7")[k % 3])
     symbols = "osd^v<>px*"
     for k, (label, (mx, my)) in enumerate((markers or {}).items()):
         mx = np.asarray(mx, dtype=np.float64).ravel()
@@ -427,6 +435,8 @@ def plot_curves_regions(path_png: str | os.PathLike,
                         band: tuple[str, Sequence[float], Sequence[float], Sequence[float]]
                         | None = None,
                         outlines: Mapping[str, np.ndarray] | None = None,
+                        references: Mapping[str, tuple[Sequence[float], Sequence[float]]]
+                        | None = None,
                         equal_aspect: bool = False,
                         figsize: tuple[float, float] = (6.4, 4.4), dpi: int = 120) -> Path:
     """Curves, each with its own x, over shaded regions: test bands, envelopes, outlines.
@@ -443,6 +453,8 @@ def plot_curves_regions(path_png: str | os.PathLike,
             its edge).
         band: (label, x, low, high): the band ``low(x) ≤ y ≤ high(x)`` shaded.
         outlines: legend label -> (k, 2) closed polylines drawn as thin black lines.
+        references: legend label -> (x, y) reference or analytical curves, drawn as dashed
+            lines without markers (e.g. an elastic compliance, an LEFM limit).
         equal_aspect: the same scale on both axes (a drawing of a specimen).
         figsize: figure size [inch].
         dpi: resolution of the PNG.
@@ -482,6 +494,14 @@ def plot_curves_regions(path_png: str | os.PathLike,
         if cx.shape != cy.shape:
             raise ValueError(f"plot_curves_regions: curve {label!r}: x and y differ in length")
         ax.plot(cx, cy, label=str(label), marker="." if cx.size < 40 else None, zorder=3)
+    for k, (label, (rx, ry)) in enumerate((references or {}).items()):
+        rx = np.asarray(rx, dtype=np.float64).ravel()
+        ry = np.asarray(ry, dtype=np.float64).ravel()
+        if rx.shape != ry.shape:
+            raise ValueError(f"plot_curves_regions: reference {label!r}: x and y differ in "
+                             "length")
+        ax.plot(rx, ry, label=str(label), linestyle="--", color=("k", "0.45", "0.7")[k % 3],
+                zorder=2.5)
     if equal_aspect:
         ax.set_aspect("equal")
     ax.set_xlabel(xlabel)
