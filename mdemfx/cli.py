@@ -96,6 +96,12 @@ def _view(a) -> int:
 
     extra = ["--time", a.time] + (["--out", str(Path(a.out).resolve())] if a.out else [])
     try:
+        if a.time not in ("last", "all"):
+            try:
+                float(a.time)
+            except ValueError:
+                raise InputError(f"--time must be last, all or a time [s], not {a.time!r}"
+                                 ) from None
         written = render_view(a.folder, *extra)
     except InputError as e:
         print(f"mdemfx view: error: {' '.join(str(e).split())}", file=sys.stderr)

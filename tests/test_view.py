@@ -167,6 +167,8 @@ def test_view_bad_input(tmp_path, capsys, monkeypatch):
     assert cli.main(["view", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "no view.py and no XDMF file" in err
+    assert cli.main(["view", str(tmp_path), "--time", "late"]) == 2
+    assert "--time must be last, all or a time" in capsys.readouterr().err
     with pytest.raises(InputError, match="holds no XDMF file"):
         write_view(tmp_path)
     assert write_view(tmp_path, required=False) is None

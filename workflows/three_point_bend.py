@@ -242,6 +242,32 @@ def flexural_period() -> float:
     return 2 * np.pi / ((np.pi / S) ** 2 * np.sqrt(E * I / (RHO * B * W)))
 
 
+def unloading_ringing(hist: dict) -> dict:
+    """The ringing of the load after the velocity reversal (the unloading branch).
+
+    ``osc_max_over_peak``, ``osc_rms_over_peak``: the largest and the RMS distance of the
+    load from its centred moving average over one flexural period T1, / the peak load;
+    ``rise_over_peak``: the sum of the load's rises between records after the reversal, /
+    the peak (0 on a monotonic, quasi-static unloading branch). benchmarks/beam_unloading.py.
+
+    Args:
+        hist: the history columns of a test that unloaded (``time`` [s], ``load`` [N],
+            ``phase``).
+    """
+    T1 = flexural_period()
+    t, P = np.asarray(hist["time"]), np.asarray(hist["load"])
+    peak = float(P.max())
+    iu = int(np.flatnonzero(np.asarray(hist["phase"]) > 0)[0])      # first unloading row
+    w = max(3, int(round(T1 / np.median(np.diff(t)))) | 1)           # odd window, rows
+    smooth = np.convolve(P, np.ones(w) / w, mode="same")
+    rows = np.arange(iu + w // 2 + 1, len(P) - w // 2)
+    resid = np.abs(P[rows] - smooth[rows]) if rows.size else np.full(1, np.nan)
+    return {"peak_N": peak, "peak_row": int(np.argmax(P)), "unload_row": iu,
+            "window_rows": w, "osc_max_over_peak": float(resid.max() / peak),
+            "osc_rms_over_peak": float(np.sqrt(np.mean(resid ** 2)) / peak),
+            "rise_over_peak": float(np.clip(np.diff(P[iu:]), 0.0, None).sum() / peak)}
+
+
 def damping() -> Damping:
     """Viscous damping ``c = 2 ζ ω₁`` (ζ = :data:`DAMPING_RATIO`, ω₁ the first flexural mode)."""
     return Damping(viscous=2.0 * DAMPING_RATIO * 2.0 * np.pi / flexural_period())
@@ -417,6 +443,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             info["peak_force"] = res.peak_load
             info["cmod_at_peak"] = res.gauges_at_peak["cmod"]
             info["crack_length_at_end"] = crack_length(m, sim)
+            info["unloading_ringing"] = (unloading_ringing(hist) if res.unload_index >= 0
+                                         else None)
             info["band"] = band_on_lattice(m, sim, hf) if lattice else None
             io.render_pyvista(res_dir / f"crack_{tag}.png", m.points, m.triangles,
                               np.asarray(sim.state, float),
