@@ -23,17 +23,17 @@ Python script for ``pvbatch``/``pvpython`` that opens them with a useful view an
 
 Run it as ``xvfb-run -a pvbatch view.py`` (or ``mdemfx view RESULTS_DIR``): one PNG per XDMF
 file and picture, ``<stem>_state.png``, ``<stem>_stress.png`` (``<stem>_displacement.png``),
-at the last time step, and beside each a ``.json`` with the picture's world frame
-(``x_left``, ``y_bottom``: the world coordinates of the image's lower-left corner [m],
-``pixel_size`` [m], ``specimen_columns``, ``specimen_rows``: the pixels of the specimen, the
-legend lies to their right, the title above), so pixels can be mapped back to the specimen: the pixel in row ``r`` (from
-the top) and column ``c`` is at ``x = x_left + (c + ½) s``, ``y = y_bottom + (height − r − ½) s``
-(warped coordinates). ``pvbatch view.py --time all`` renders every time
-step (``<stem>_state_0000.png``, ...), ``--time T`` the step nearest to T [s]; ``--out DIR``
-writes elsewhere. Opened in the ParaView GUI (``paraview --script=view.py``) the script builds
-the same pipelines for interactive use. The script refers to the XDMF files relative to its
-own folder, so the folder can be moved; every PNG is written under a temporary name and
-renamed.
+at the last time step, and beside each a ``.json`` with the picture's world frame:
+``x_left``, ``y_bottom`` (the world coordinates of the image's lower-left corner [m]),
+``pixel_size`` s [m], ``specimen_columns`` and ``specimen_rows`` (the pixels of the specimen:
+the legend lies to their right, the title above). The pixel in row ``r`` (from the top) and
+column ``c`` is at ``x = x_left + (c + ½) s``, ``y = y_bottom + (height − r − ½) s`` (warped
+coordinates). ``pvbatch view.py --time all`` renders every time step
+(``<stem>_state_0000.png``, ...), ``--time T`` the step nearest to T (in the series' own
+clock: seconds for a lab test); ``--out DIR`` writes elsewhere. Opened in the ParaView GUI
+(``paraview --script=view.py``) the script builds the same pipelines for interactive use. The
+script refers to the XDMF files relative to its own folder, so the folder can be moved; every
+PNG is written under a temporary name and renamed.
 
 Only this module and :mod:`mdemfx.io.xdmf` know the file layout; the engine knows nothing of
 it. Needs numpy and h5py (to read the displacement), no ParaView: ParaView runs the script.
@@ -89,8 +89,11 @@ def _read_item(folder: Path, text: str) -> np.ndarray:
     import h5py
 
     fname, _, h5path = text.partition(":")
-    with h5py.File(folder / fname, "r") as f:
-        return np.asarray(f[h5path])
+    try:
+        with h5py.File(folder / fname, "r") as f:
+            return np.asarray(f[h5path])
+    except (OSError, KeyError) as e:
+        raise InputError(f"cannot read {h5path!r} from {str(folder / fname)!r} ({e})") from None
 
 
 def _grids(path: Path) -> tuple[list[ET.Element], bool]:
