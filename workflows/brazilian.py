@@ -519,9 +519,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
         if H is not None:
             io.render_pyvista(res_dir / f"crack_{tag}.png", mesh.points, mesh.triangles,
                               np.asarray(sim.state, float),
-                              "cluster state (0 elastic, 1 softening, 2 discrete)",
-                              title=f"Brazilian disc, H = {H / MPA:g} MPa, at the end",
-                              clim=(0.0, 2.0))
+                              "cluster state", categories=io.plots.STATE_LABELS,
+                              title=f"Brazilian disc, H = {H / MPA:g} MPa, at the end")
             cl = energy_closure(hist)
             info["energy_closure"] = {k: v_ for k, v_ in cl.items() if k != "error"}
             info["crack"] = crack_info(mesh, sim)
@@ -630,6 +629,7 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
                    "(mdemfx.failure.FractureSimulation); run with --failure",
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="brazilian", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 

@@ -382,8 +382,8 @@ def _run(out: str | Path, quick: bool, progress: bool,
         fine_discrete_inside = d_inside
         io.plot_mesh_field(res_dir / f"state_{tag}.png", mesh.points, mesh.triangles,
                            np.asarray(sim.state, float),
-                           f"L-shaped panel {tag}: cluster state at the end", "viridis",
-                           "0 elastic, 1 softening, 2 discrete", vmin=0.0, vmax=2.0)
+                           f"L-shaped panel {tag}: cluster state at the end",
+                           label="cluster state", categories=io.plots.STATE_LABELS)
         cl = energy_closure(res.history)
         inside = bool(path_inside_envelope(path, ref.CRACK_ENVELOPE_ASSUMED)) if len(path) else None
         runs[tag] = {
@@ -463,6 +463,7 @@ def _run(out: str | Path, quick: bool, progress: bool,
         "run_wall_s": {t: runs[t]["run_wall_s"] for t in tags},
         "wall_s": time.perf_counter() - t0,
     })
+    io.write_view(res_dir, title="l_panel", required=False)   # view.py for ParaView
     io.write_summary(res_dir / "summary.json", summary)
     return summary
 
