@@ -841,6 +841,11 @@ class Case:
 
             if o["csv"]:
                 files["csv"] = io.write_csv(res_dir / f"{o['name']}_history.csv", lab.history)
+            if "xdmf" in files:
+                # ParaView state next to the series (`mdemfx view DIR`), as the workflows do.
+                view = io.write_view(res_dir, title=o["name"], required=False)
+                if view is not None:
+                    files["view"] = view
             files["summary"] = io.write_summary(res_dir / "summary.json", summary)
         return CaseResult(self, sim, lab, start, summary, files)
 
