@@ -9,9 +9,13 @@ petsc4py and mpi4py.
 * :class:`PetscExplicit`: explicit central-difference steps with PETSc, a speed reference.
 * :func:`interaction_integral` -> :class:`SIF`, :func:`domain_study`,
   :func:`displacement_extrapolation`: stress intensity factors at a crack tip of a slit mesh.
+* :func:`ligament_influence` -> :class:`LigamentInfluence`, :func:`petersson` ->
+  :class:`CohesiveCurve`: Hillerborg's cohesive crack on a symmetry line (Petersson 1981).
 """
 from .elasticity import (FemSolution, assemble_load, assemble_stiffness, assemble_stiffness_petsc,
                          check_rigid_motion, eps_voigt, lu_package, solve)
+from .cohesive import (CohesiveCurve, LigamentInfluence, half_beam_model, ligament_influence,
+                       linear_softening_wc, petersson)
 from .explicit import PetscExplicit, lumped_mass
 from .mapping import FemError, FemMesh, to_dolfinx
 from .sif import (SIF, CODEstimate, DomainStudy, displacement_extrapolation, domain_study,
@@ -21,4 +25,5 @@ __all__ = ["FemMesh", "FemError", "to_dolfinx", "FemSolution", "solve", "assembl
            "assemble_stiffness_petsc", "assemble_load", "lu_package", "check_rigid_motion",
            "eps_voigt", "PetscExplicit", "lumped_mass", "SIF", "DomainStudy", "CODEstimate",
            "interaction_integral", "domain_study", "displacement_extrapolation", "tip_frame",
-           "isotropic_constants", "williams_fields"]
+           "isotropic_constants", "williams_fields", "CohesiveCurve", "LigamentInfluence",
+           "half_beam_model", "ligament_influence", "linear_softening_wc", "petersson"]
