@@ -78,7 +78,7 @@ def one(n_lig: int, out: Path, fixed_far: bool) -> tuple[dict, object]:
     curve = petersson(inf, F_T, w_c, stop_load=0.3)
     t2 = time.perf_counter()
     pk = curve.peak
-    P0, c0 = inf.closed_below(0)
+    P0, c0 = inf.brittle_crack(0)
     K_P = float(np.sqrt(E * inf.energy_release_rate(0)))
     write_csv(out / f"p_cmod_{n_lig}.csv", {"load": curve.load, "cmod": curve.cmod,
                                             "deflection": curve.deflection, "tip": curve.tip,

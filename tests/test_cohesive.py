@@ -56,7 +56,7 @@ def test_elastic_limit_matches_fem_twin(beams):
                                        Fixed("ligament", "x")], thickness=B))
     P = -2 * float(sol.reaction_of("load")[1])
     cm = 2 * float(sol.displacement[mesh.nodes_of("notch_mouth")[0], 0])
-    P0, c0 = inf.closed_below(0)
+    P0, c0 = inf.brittle_crack(0)
     assert P0 == pytest.approx(P / d, rel=1e-9)
     assert c0 / P0 == pytest.approx(cm / P, rel=1e-9)
     assert curve.stiffness == pytest.approx(P0, rel=1e-9)
@@ -119,4 +119,4 @@ def test_bad_input(beams, rect_mesh):
     with pytest.raises(InputError, match="ligament"):
         half_beam_model(rect_mesh, ROCK, B)
     with pytest.raises(InputError, match="k="):
-        inf.closed_below(inf.a.size)
+        inf.brittle_crack(inf.a.size)

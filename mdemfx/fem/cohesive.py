@@ -104,7 +104,8 @@ class LigamentInfluence:
             round-off: Maxwell–Betti; negative: a closing force closes).
         p0: full-beam load per unit δ with q = 0 [N/m] (the stiffness of the beam whose ligament
             is free: a check only).
-        p: (m,) full-beam load per unit q_j (δ = 0) [-].
+        p: (m,) full-beam load per unit q_j (δ = 0) [-] (equal to ``a`` by Betti's theorem:
+            a check, see tests/test_cohesive.py).
         c0: CMOD per unit δ [-]; c: (m,) CMOD per unit q_j [m/N].
         n_points: nodes of the half-beam mesh.
     """
@@ -124,9 +125,9 @@ class LigamentInfluence:
         """Mean ligament node spacing [m]."""
         return float((self.y[-1] - self.y[0]) / (self.y.size - 1))
 
-    def closed_below(self, k: int) -> tuple[float, float]:
-        """Brittle crack with its tip at node ``k``: nodes ``i < k`` free of force, ``i ≥ k``
-        closed. Returns (P per unit δ [N/m], CMOD per unit δ [-]) of the full beam."""
+    def brittle_crack(self, k: int) -> tuple[float, float]:
+        """Brittle (LEFM) crack with its tip at node ``k``: nodes ``i < k`` free of force,
+        ``i ≥ k`` closed (k = 0: the notch alone). Returns (P per unit δ [N/m], CMOD per unit δ [-]) of the full beam."""
         m = self.a.size
         if not 0 <= k < m:
             raise InputError(f"crack tip node k={k} outside 0..{m - 1}")
@@ -137,7 +138,7 @@ class LigamentInfluence:
     def compliance(self, k: int) -> float:
         """Load-point compliance δ/P [m/N] of the full beam with a traction-free crack to node k
         (k = 0: the notch alone; the elastic beam)."""
-        return 1.0 / self.closed_below(k)[0]
+        return 1.0 / self.brittle_crack(k)[0]
 
     def energy_release_rate(self, k: int, P: float = 1.0) -> float:
         """G [J/m²] of a traction-free crack of length y_k at load P [N] (full beam):
