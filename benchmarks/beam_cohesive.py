@@ -20,6 +20,15 @@ Usage: ``NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 PYTHONPATH=. python benchmarks/be
 [--n 85 170 340] [--out results/beam_cohesive] [--no-twin] [--fixed-far]``.
 Writes ``summary.json`` and ``p_cmod_<n_lig>.csv`` (load [N], CMOD [m], deflection [m], tip [m],
 open_tip [m]) into ``--out``.
+
+Measured (2 shared cores, one thread; the default run 91 s wall, ``--n 85 170 340 680``
+12.5 min, 1.6 GB): peaks 3.3248, 3.3195, 3.3172, 3.3162 kN at spacings 1.0, 0.5, 0.25, 0.125 mm
+(observed order 1.2), Richardson 3.3153 kN from 1/0.5/0.25 mm and from 0.5/0.25/0.125 mm alike;
+at the peak CMOD 0.102 mm, deflection 0.166 mm, the fictitious crack tip 31.2 mm above the notch
+(y = 46.2 mm), no traction-free crack yet (CMOD < w_c = 0.127 mm); no snap-back. Elastic
+stiffness of the 1 mm half beam 26.29 MN/m and CMOD/P 1.258e-8 m/N against the FEM twin on the
+workflow's full slit mesh 26.33 MN/m, 1.260e-8 m/N (−0.14 %, −0.17 %). Brittle limit: 0.78,
+0.91, 0.98 × P_LEFM at W/l_ch = 3.2, 12.8, 51.
 """
 from __future__ import annotations
 
