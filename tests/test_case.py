@@ -139,7 +139,7 @@ def test_elastic_case_equals_the_objects_by_hand(tmp_path):
     assert np.array_equal(got.lab.history["load"], ref.history["load"])
     assert np.array_equal(got.sim.pos, sim.pos)
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
-        "case.h5", "case.xdmf", "case_history.csv", "summary.json"]
+        "case.h5", "case.xdmf", "case_history.csv", "summary.json", "view.py"]
 
 
 def test_fracture_case_with_slit_and_tracking_runs():

@@ -75,6 +75,9 @@ UNLOAD_AT = 0.5     # unload when the load has fallen to this fraction of the pe
 #: size. With h_fine there too, a 6 mm mesh's CMOD compliance was 12 % below the 1 mm one's
 #: (P1 around the notch), and its peak 9.7 % above; with 1 mm there, 6 % and 2 %.
 H_NOTCH = 1 * MM
+#: With --tracking: a held cluster past this × its strength starts a crack of its own
+#: (``CrackTracking(release=)``, as the ``brazilian`` workflow; see README).
+TRACKING_RELEASE = 1.5
 
 
 def h_notch(h_fine: float, quick: bool = False) -> float:
@@ -273,6 +276,35 @@ def damping() -> Damping:
     return Damping(viscous=2.0 * DAMPING_RATIO * 2.0 * np.pi / flexural_period())
 
 
+def cohesive_reference(n_lig: int = 170) -> dict:
+    """The same beam with Hillerborg's cohesive crack on the symmetry line (Petersson's
+    influence-matrix method, :mod:`mdemfx.fem.cohesive`; ``benchmarks/beam_cohesive.py`` runs
+    the mesh study): the peak of a straight mode-I crack with this linear softening, free of
+    any band width or stress locking. ``n_lig`` ligament segments (170: 0.5 mm, 3.3195 kN;
+    converged 3.3153 kN, Richardson from 1, 0.5, 0.25 mm).
+
+    Returns:
+        peak_force [N], cmod_at_peak [m], fictitious crack length at the peak above the notch
+        [m], ligament spacing [m].
+    """
+    from mdemfx.fem.cohesive import (half_beam_model, ligament_influence, linear_softening_wc,
+                                     petersson)
+
+    s = (W - A0) / n_lig
+    mesh = mesh_from_geo(ROOT / "meshes" / "half_beam.geo",
+                         {"L": L, "W": W, "S": S, "a0": A0, "l_support": 5 * MM,
+                          "l_load": 5 * MM, "n_lig": n_lig, "h": 5 * s,
+                          "h_contact": min(s, 1 * MM), "grow": W / 2})
+    G_f = H_C * F_T ** 2 / (2 * H_SOFT)
+    curve = petersson(ligament_influence(half_beam_model(mesh, ROCK, B)), F_T,
+                      linear_softening_wc(F_T, G_f), stop_load=0.9)
+    pk = curve.peak
+    return {"peak_force": float(pk["load"]), "cmod_at_peak": float(pk["cmod"]),
+            "fictitious_crack_at_peak": float(pk["tip"] - A0), "spacing": s,
+            "method": "Hillerborg cohesive crack on the symmetry line, Petersson 1981 "
+                      "(mdemfx.fem.cohesive)"}
+
+
 def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, series=None,
               hybrid: bool = True, regularize: bool = True, tracking: bool = False) -> dict:
     """One velocity-controlled test on ``mesh`` (hybrid start from the FEM field with
@@ -286,6 +318,10 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
     if failure:
         from mdemfx.failure import FractureSimulation, Strength
 
+        if tracking is True:
+            from mdemfx.tracking import CrackTracking
+
+            tracking = CrackTracking(release=TRACKING_RELEASE)
         sim = FractureSimulation(model, Strength(f_t=F_T, H=H_SOFT, h_c=H_C,
                                                  regularize=regularize), tracking=tracking)
     else:
@@ -558,6 +594,17 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             objectivity["unstructured"] = unstructured
             objectivity["unstructured_peak_max_rel_diff"] = float(max(
                 abs(u["peak_rel_diff_vs_reference"]) for u in unstructured.values()))
+        if not quick:
+            # The independent reference: a cohesive crack on the symmetry line (no band).
+            coh = cohesive_reference()
+            coh["peak_rel_diff_vs_reference_lattice"] = ref / coh["peak_force"] - 1
+            for u in unstructured.values():
+                u["peak_rel_diff_vs_cohesive"] = u["peak_force"] / coh["peak_force"] - 1
+            objectivity["cohesive_reference"] = coh
+            if progress:
+                log(f"[three_point_bend] cohesive crack (Petersson, "
+                    f"{coh['spacing'] / MM:.2f} mm): peak {coh['peak_force'] / 1e3:.3f} kN; the "
+                    f"{sizes[0] / MM:g} mm reference {100 * (ref / coh['peak_force'] - 1):+.1f} %")
         if tracking and lattice and not quick:
             # The paper's band (no tracking) on the reference lattice: what tracking changes
             # where the band was already objective.
