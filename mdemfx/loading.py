@@ -396,6 +396,9 @@ class LabTest:
         # runs); _resuming: set by resume(), the next run() continues that run.
         self._active: dict | None = None
         self._resuming = False
+        #: The caller's own state, saved with the test (plain values, arrays, mdemfx
+        #: objects): what a workflow's on_chunk collects, so that a resumed test has it too.
+        self.notes: dict = {}
 
     # -- measuring ------------------------------------------------------------------------------
     def load(self) -> float:

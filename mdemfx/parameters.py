@@ -350,18 +350,26 @@ class ParameterSet:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--case FILE.toml``, ``--set NAME=VALUE`` (repeatable) and ``--quiet``."""
+    """Add ``--case FILE.toml``, ``--set NAME=VALUE`` (repeatable), ``--quiet``,
+    ``--restart DIR`` and ``--checkpoint-every SECONDS``."""
     g = parser.add_argument_group("parameters (see `mdemfx show WORKFLOW`)")
     g.add_argument("--case", metavar="FILE.toml", default=None,
                    help="a case file: [parameters] NAME = VALUE")
     g.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="set",
                    help="change one parameter (repeatable; after --case)")
     g.add_argument("--quiet", action="store_true", help="no progress bars")
+    r = parser.add_argument_group("restarts (workflows with long stages)")
+    r.add_argument("--restart", metavar="DIR", default=None,
+                   help="continue the stopped run in DIR (its results folder), with the same "
+                        "arguments")
+    r.add_argument("--checkpoint-every", metavar="SECONDS", default=None, dest="checkpoint_every",
+                   help="wall seconds between checkpoints of a running stage (default 300; 0: "
+                        "after every chunk; off: none)")
 
 
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None,
-               parameters: ParameterSet, flags: Mapping[str, str] | None = None
-               ) -> tuple[argparse.Namespace, dict[str, Any]]:
+               parameters: ParameterSet, flags: Mapping[str, str] | None = None, *,
+               restart: bool = False) -> tuple[argparse.Namespace, dict[str, Any]]:
     """Parse a workflow's command line, resolve its parameters and check ``--out``.
 
     Nothing is written: this runs before the workflow creates its output folder.
@@ -372,12 +380,17 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None,
         parameters: the workflow's :data:`PARAMETERS`.
         flags: argparse ``dest`` -> parameter name for the workflow's own flags (counted as
             ``--set``, before the ``--set`` items); a flag left at ``None`` is not applied.
+        restart: the workflow checkpoints its long stages (:mod:`mdemfx.io.checkpoints`);
+            then ``namespace.checkpoints`` is a :class:`~mdemfx.io.checkpoints.CheckpointPlan`
+            for its ``run(checkpoints=...)``, and ``--restart DIR`` sets ``namespace.out`` to
+            DIR. Otherwise ``--restart`` is an error and ``namespace.checkpoints`` is None.
 
     Returns:
         (namespace, every parameter's value).
 
     Raises:
-        InputError: a bad case file, ``--set``, or an ``--out`` that is or lies under a file.
+        InputError: a bad case file, ``--set``, an ``--out`` that is or lies under a file,
+            ``--restart`` for a workflow without checkpoints or a folder without one.
     """
     from .io import progress
     from .io.results import check_output_dir
@@ -386,6 +399,26 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None,
     a = parser.parse_args(argv)
     given = {p: getattr(a, d) for d, p in (flags or {}).items() if getattr(a, d) is not None}
     values = parameters.resolve(given, case=a.case, sets=a.set)
+    a.checkpoints = None
+    if not restart:
+        if a.restart is not None or a.checkpoint_every is not None:
+            opt = "--restart" if a.restart is not None else "--checkpoint-every"
+            raise ParameterError(f"{opt}: {parameters.workflow} has no checkpoints (it cannot "
+                                 "continue a stopped run); run it again without " + opt)
+    else:
+        from .io.checkpoints import DEFAULT_EVERY_S, CheckpointPlan, check_restart_dir, parse_every
+
+        every = (DEFAULT_EVERY_S if a.checkpoint_every is None
+                 else parse_every(a.checkpoint_every))
+        if a.restart is not None:
+            check_restart_dir(a.restart)
+            default_out = parser.get_default("out")
+            if (getattr(a, "out", None) not in (None, default_out)
+                    and Path(a.out).resolve() != Path(a.restart).resolve()):
+                raise ParameterError(f"--restart {a.restart!r} with --out {a.out!r}: a restarted "
+                                     "run goes on in its own folder; leave --out out")
+            a.out = a.restart
+        a.checkpoints = CheckpointPlan(None if a.restart is None else Path(a.restart), every)
     if getattr(a, "out", None) is not None:
         check_output_dir(a.out)
     progress.set_quiet(a.quiet)

@@ -37,7 +37,9 @@ turns discrete, or the load never stops rising after the first one (ductile: G_f
 is 245–2450 J/m², l_ch = E G_f/f_t² = 50–500 mm ≥ R), the entries are absent (— in the table).
 
 Run: ``mdemfx run brazilian [--quick] [--failure] [--out DIR]`` (quick failure: H = 100 MPa,
-6 mm clusters; full: the six H, 3 mm clusters, 1.5 mm along the arcs).
+6 mm clusters; full: the six H, 3 mm clusters, 1.5 mm along the arcs). Every lab test is a
+restartable stage (:mod:`mdemfx.io.checkpoints`): a stopped run goes on with the same arguments
+and ``--restart DIR``.
 """
 from __future__ import annotations
 
@@ -209,29 +211,40 @@ def damping() -> Damping:
 
 def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, series=None,
               start: dict | None = None, unload_at: float | None = None,
-              tracking: bool = True):
+              tracking: bool = True, stages=None, stage: str = "load_test"):
     """One velocity-controlled test; ``start`` (the FEM jaw field, :func:`jaw_stiffness`):
     hybrid start instead of a run from zero load (failure runs only); ``tracking``: crack
-    tracking (False: the paper's band)."""
-    ramp = 0.1 * max_time
-    model = Model(mesh, ROCK, [Fixed("centre", "x"),
-                               Velocity("load_top", "y", -v / 2, ramp=ramp),
-                               Velocity("load_bottom", "y", v / 2, ramp=ramp)], thickness=T)
-    sim = simulation(model, H, tracking)
-    hyb = None
-    if start is not None and H is not None:
-        hyb = hybrid_start(sim, start, v, ramp)
-    gauges = [Gauge("axial_strain", "top", (0, -1), minus="bottom", scale=1 / (2 * R)),
-              Gauge("diametral_strain", "gauge_right", (1, 0), minus="gauge_left",
-                    scale=1 / (2 * R))]
+    tracking (False: the paper's band); ``stages``: the run's
+    :class:`mdemfx.io.checkpoints.RunCheckpoints` (``--restart``), ``stage`` this test's name
+    in it."""
+    from mdemfx.io.checkpoints import RunCheckpoints
+
+    def build():
+        ramp = 0.1 * max_time
+        model = Model(mesh, ROCK, [Fixed("centre", "x"),
+                                   Velocity("load_top", "y", -v / 2, ramp=ramp),
+                                   Velocity("load_bottom", "y", v / 2, ramp=ramp)], thickness=T)
+        sim = simulation(model, H, tracking)
+        hyb = None
+        if start is not None and H is not None:
+            hyb = hybrid_start(sim, start, v, ramp)
+        gauges = [Gauge("axial_strain", "top", (0, -1), minus="bottom", scale=1 / (2 * R)),
+                  Gauge("diametral_strain", "gauge_right", (1, 0), minus="gauge_left",
+                        scale=1 / (2 * R))]
+        test = LabTest(sim, load_groups=["load_top"], load_direction=(0, -1), gauges=gauges,
+                       unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0,
+                       chunk_steps=100, damping=damping(), name="brazilian")
+        # the crack length along the way (axial strain, length [m]); in notes: a restart has it
+        test.notes.update(hybrid=hyb, crack_rows=[])
+        return test, max_time - (sim.time if hyb is not None else 0.0)
 
     centroids = mesh.points[mesh.triangles].mean(axis=1)
-    crack_rows: list[tuple[float, float]] = []
 
     def frame(s, test):
         st_ = getattr(s, "state", None)
-        if st_ is not None:     # the crack length along the way (axial strain, length [m])
-            crack_rows.append((test.rows["axial_strain"][-1], crack_extent(centroids, st_)))
+        if st_ is not None:
+            test.notes["crack_rows"].append((test.rows["axial_strain"][-1],
+                                             crack_extent(centroids, st_)))
         if series is not None and len(test.rows["time"]) % 10 == 0:
             st = getattr(s, "state", None)
             cells = {"stress": s.cluster_stress()}
@@ -240,15 +253,11 @@ def load_test(mesh, H: float | None, v: float, max_time: float, progress: bool, 
                 cells.update(s.tracking.cell_fields())
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
-    test = LabTest(sim, load_groups=["load_top"], load_direction=(0, -1), gauges=gauges,
-                   unload_at=UNLOAD_AT if unload_at is None else unload_at, stop_at=0.0,
-                   chunk_steps=100, damping=damping(), name="brazilian", progress=progress,
-                   on_chunk=frame)
-    t_left = max_time - (sim.time if hyb is not None else 0.0)
-    res = test.run(t_left)
-    res.extra["hybrid"] = hyb
-    res.extra["crack_history"] = np.array(crack_rows).reshape(-1, 2)
-    return sim, res
+    stages = stages or RunCheckpoints.off()
+    test, res = stages.labtest(stage, build, on_chunk=frame, series=series, progress=progress)
+    res.extra["hybrid"] = test.notes["hybrid"]
+    res.extra["crack_history"] = np.array(test.notes["crack_rows"]).reshape(-1, 2)
+    return test.sim, res
 
 
 def splitting_peak(hist: dict, end: int) -> int | None:
@@ -361,7 +370,7 @@ def tracked_crack_info(sim) -> dict | None:
 
 
 def mesh_study(res_dir, v: float, t_end: float, progress: bool, quick: bool,
-               tracking: bool = True) -> dict:
+               tracking: bool = True, stages=None) -> dict:
     """P_max on unstructured discs of uniform cluster size (full: 4, 3, 2 mm, H = 40 and
     100 MPa; quick: 6 and 4 mm, H = 100 MPa), all at the loading rate ``v`` [m/s] of the
     main study, hybrid start, to the same end time ``t_end`` [s]. Returns per run the Table 1
@@ -377,7 +386,8 @@ def mesh_study(res_dir, v: float, t_end: float, progress: bool, quick: bool,
         start = jaw_stiffness(mesh)["_start"]
         for H in Hs:
             tag = f"h{h / MM:g}mm_H{H / MPA:g}"
-            sim, res = load_test(mesh, H, v, t_end, progress, start=start, tracking=tracking)
+            sim, res = load_test(mesh, H, v, t_end, progress, start=start, tracking=tracking,
+                                 stages=stages, stage=f"mesh_study_{tag}")
             row = table_row(res, H)
             io.write_csv(res_dir / f"mesh_study_{tag}.csv", res.history)
             runs[tag] = {"h_mm": h / MM, "H_MPa": H / MPA, "n_clusters": mesh.n_cells,
@@ -428,11 +438,14 @@ def _with_origin(hist: dict) -> dict:
 def run(out: str | Path = "results/brazilian", quick: bool = False, failure: bool | None = None,
         progress: bool = True, hs: list[float] | None = None, compare: bool | None = None,
         end_factor: float | None = None, tracking: bool | None = None,
-        mesh_study_on: bool | None = None, params: dict | None = None) -> dict:
+        mesh_study_on: bool | None = None, params: dict | None = None,
+        checkpoints=None) -> dict:
     """The study (see :func:`_run`). ``params``: values of :data:`PARAMETERS`; the keyword
     arguments given here (not None) win over them (``hs`` is ``H``, ``mesh_study_on`` is
-    ``mesh_study``)."""
+    ``mesh_study``); ``checkpoints``: a :class:`mdemfx.io.checkpoints.CheckpointPlan`
+    (``--restart``, ``--checkpoint-every``; None: no restart files)."""
     from mdemfx import io
+    from mdemfx.io.checkpoints import RunCheckpoints
 
     p = PARAMETERS.resolve(params, given={
         "failure": failure, "H": hs, "compare": compare, "end_factor": end_factor,
@@ -442,17 +455,19 @@ def run(out: str | Path = "results/brazilian", quick: bool = False, failure: boo
                  "DAMPING_RATIO": p["damping_ratio"],
                  "ROCK": Material.isotropic(p["E"], p["nu"], p["rho"], plane="stress",
                                             name="rock")}
+    stages = RunCheckpoints(out, "brazilian", {"quick": quick, **p}, checkpoints)
     with io.provenance.recording("brazilian", {"quick": quick, "out": str(out), **p}), \
             module_constants(globals(), constants):
         return _run(out, quick, p["failure"], progress,
                     None if p["H"] is None else list(p["H"]), p["compare"], p["end_factor"],
-                    p["tracking"], p["mesh_study"], h=p["h"], load_transits=p["load_transits"])
+                    p["tracking"], p["mesh_study"], h=p["h"], load_transits=p["load_transits"],
+                    stages=stages)
 
 
 def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[float] | None,
          compare: bool | None, end_factor: float | None, tracking: bool,
          mesh_study_on: bool | None, h: float | None = None,
-         load_transits: float | None = None) -> dict:
+         load_transits: float | None = None, stages=None) -> dict:
     """The study. ``hs``: the H values [Pa] (default quick: [100 MPa], full: all six);
     ``compare``: also run the largest H from zero load against the hybrid start (default:
     with failure); ``end_factor``: with failure every run goes to the jaw closure of
@@ -465,6 +480,9 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
     from mdemfx import io
     from mdemfx.failure import energy_closure
 
+    from mdemfx.io.checkpoints import RunCheckpoints
+
+    stages = stages or RunCheckpoints.off()
     t0 = time.perf_counter()
     res_dir = io.ResultsDir(out)
     mesh = build_mesh(quick, failure, h)
@@ -504,9 +522,11 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
     table, runs, hists, crack_hist = [], {}, {}, {}
     for H, hybrid in todo:
         tag = "elastic" if H is None else f"H{H / MPA:g}" + ("" if hybrid else "_from_zero")
-        with io.XdmfSeries(res_dir / f"loading_{tag}.xdmf", mesh.points, mesh.triangles) as xs:
+        with io.XdmfSeries(res_dir / f"loading_{tag}.xdmf", mesh.points, mesh.triangles,
+                           append=stages.restarting) as xs:
             sim, res = load_test(mesh, H, v, t_end, progress, xs,
-                                 start=start if hybrid else None, tracking=tracking)
+                                 start=start if hybrid else None, tracking=tracking,
+                                 stages=stages, stage=tag)
         hist = res.history
         io.write_csv(res_dir / f"history_{tag}.csv", hist)
         hyb = res.extra.get("hybrid")
@@ -613,7 +633,7 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool, hs: list[f
                   "crack_length_tolerance_mm": tol}
     ms = None
     if failure and (mesh_study_on if mesh_study_on is not None else True):
-        ms = mesh_study(res_dir, v, t_end, progress, quick, tracking=True)
+        ms = mesh_study(res_dir, v, t_end, progress, quick, tracking=True, stages=stages)
     summary.clear()
     summary.update({
         "tracking": tracking, "mesh_study": ms,
@@ -644,8 +664,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="Table 1 with crack tracking too (the mesh study is always tracked): "
                         "--set tracking=true")
     a, values = parse_args(p, argv, PARAMETERS, flags={"failure": "failure",
-                                                       "tracking": "tracking"})
-    s = run(a.out, quick=a.quick, params=values)
+                                                       "tracking": "tracking"}, restart=True)
+    s = run(a.out, quick=a.quick, params=values, checkpoints=a.checkpoints)
     hc = s["hondros"]
     print(f"brazilian: Hondros centre σ_xx error FEM {hc['fem_err_sxx']:+.4f}, MDEM "
           f"{hc['mdem_err_sxx']:+.4f}; jaw factor {s['jaw']['centre_factor']:.4f}; "

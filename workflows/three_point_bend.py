@@ -31,7 +31,9 @@ moving down at a prescribed velocity (a rigid flat punch, x free).
    beside the notch, 10 mm elsewhere. Damping: mass-proportional, 10 % of critical
    for the first flexural mode (:data:`DAMPING_RATIO`).
 
-Run: ``mdemfx run three_point_bend [--quick] [--failure] [--out DIR]``.
+Run: ``mdemfx run three_point_bend [--quick] [--failure] [--out DIR]``. Every beam test is a
+restartable stage (:mod:`mdemfx.io.checkpoints`): a stopped run goes on with the same arguments
+and ``--restart DIR``.
 """
 from __future__ import annotations
 
@@ -240,33 +242,45 @@ def damping() -> Damping:
 
 
 def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, series=None,
-              hybrid: bool = True, regularize: bool = True, tracking: bool = False) -> dict:
+              hybrid: bool = True, regularize: bool = True, tracking: bool = False,
+              stages=None, stage: str = "beam_test") -> dict:
     """One velocity-controlled test on ``mesh`` (hybrid start from the FEM field with
-    failure); returns the LabResult, the simulation and what was measured at unloading."""
+    failure); returns the LabResult, the simulation and what was measured at unloading.
+    ``stages``: the run's :class:`mdemfx.io.checkpoints.RunCheckpoints` (``--restart``),
+    ``stage`` this test's name in it."""
     from mdemfx import fem
+    from mdemfx.io.checkpoints import RunCheckpoints
 
     d = 1e-5
     sol = fem.solve(Model(mesh, ROCK, supports() + [Displacement("load", "y", -d)], thickness=B))
-    ramp = 0.02 * max_time
-    model = Model(mesh, ROCK, supports() + [Velocity("load", "y", -v, ramp=ramp)], thickness=B)
-    if failure:
-        from mdemfx.failure import FractureSimulation, Strength
 
-        sim = FractureSimulation(model, Strength(f_t=F_T, H=H_SOFT, h_c=H_C,
-                                                 regularize=regularize), tracking=tracking)
-    else:
-        sim = Simulation(model)
-    hyb = None
-    if failure and hybrid:
-        from mdemfx.loading import hybrid_start
+    def build():
+        ramp = 0.02 * max_time
+        model = Model(mesh, ROCK, supports() + [Velocity("load", "y", -v, ramp=ramp)],
+                      thickness=B)
+        if failure:
+            from mdemfx.failure import FractureSimulation, Strength
 
-        hyb = hybrid_start(sim, sol.displacement, sol.stress, rate=v / d, ramp=ramp)
-        hyb["load"] = hyb["load_factor"] * float(-sol.reaction_of("load")[1])
-    gauges = [Gauge("cmod", "cmod_right", (1, 0), minus="cmod_left"),
-              Gauge("deflection", "load_point", (0, -1))]
-    at_unload: dict = {}
+            sim = FractureSimulation(model, Strength(f_t=F_T, H=H_SOFT, h_c=H_C,
+                                                     regularize=regularize), tracking=tracking)
+        else:
+            sim = Simulation(model)
+        hyb = None
+        if failure and hybrid:
+            from mdemfx.loading import hybrid_start
+
+            hyb = hybrid_start(sim, sol.displacement, sol.stress, rate=v / d, ramp=ramp)
+            hyb["load"] = hyb["load_factor"] * float(-sol.reaction_of("load")[1])
+        gauges = [Gauge("cmod", "cmod_right", (1, 0), minus="cmod_left"),
+                  Gauge("deflection", "load_point", (0, -1))]
+        test = LabTest(sim, load_groups=["load"], load_direction=(0, -1), gauges=gauges,
+                       unload_at=UNLOAD_AT, chunk_steps=200, damping=damping(),
+                       name=f"three_point_bend {mesh.n_cells}")
+        test.notes.update(hybrid=hyb, at_unload={})    # in notes: a restart has them
+        return test, max_time - sim.time
 
     def frame(s, test):
+        at_unload = test.notes["at_unload"]
         if failure and test.tracker.phase != "loading" and not at_unload:
             at_unload.update(crack_length=crack_length(mesh, s),
                              process_zone=crack_length(mesh, s, 1),
@@ -279,14 +293,12 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
                 cells.update(s.tracking.cell_fields())
             series.write(s.time, {"displacement": s.displacement()}, cells)
 
-    test = LabTest(sim, load_groups=["load"], load_direction=(0, -1), gauges=gauges,
-                   unload_at=UNLOAD_AT, chunk_steps=200, damping=damping(),
-                   name=f"three_point_bend {mesh.n_cells}",
-                   progress=progress, on_chunk=frame)
-    res = test.run(max_time - sim.time)
+    stages = stages or RunCheckpoints.off()
+    test, res = stages.labtest(stage, build, on_chunk=frame, series=series, progress=progress)
     P_d = float(-sol.reaction_of("load")[1])
-    return {"result": res, "sim": sim, "at_unload": at_unload, "hybrid": hyb,
-            "P_per_d": P_d / d, "cmod_per_load": cmod(mesh, sol.displacement) / P_d}
+    return {"result": res, "sim": test.sim, "at_unload": test.notes["at_unload"],
+            "hybrid": test.notes["hybrid"], "P_per_d": P_d / d,
+            "cmod_per_load": cmod(mesh, sol.displacement) / P_d}
 
 
 def _overlay_meshes(path, meshes: dict) -> None:
@@ -315,10 +327,13 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False,
         failure: bool | None = None, progress: bool = True, sizes: list[float] | None = None,
         t_factor: float | None = None, unstructured_sizes: list[float] | None = None,
         lattice: bool | None = None, compare: bool | None = None, tracking: bool | None = None,
-        params: dict | None = None) -> dict:
+        params: dict | None = None, checkpoints=None) -> dict:
     """The study (see :func:`_run`). ``params``: values of :data:`PARAMETERS`; the keyword
-    arguments given here (not None) win over them."""
+    arguments given here (not None) win over them; ``checkpoints``: a
+    :class:`mdemfx.io.checkpoints.CheckpointPlan` (``--restart``, ``--checkpoint-every``;
+    None: no restart files)."""
     from mdemfx import io
+    from mdemfx.io.checkpoints import RunCheckpoints
 
     p = PARAMETERS.resolve(params, given={
         "failure": failure, "sizes": sizes, "t_factor": t_factor,
@@ -333,16 +348,18 @@ def run(out: str | Path = "results/three_point_bend", quick: bool = False,
     if p["load_periods"] is not None:
         constants["LOAD_PERIODS"] = (p["load_periods"], p["load_periods"])
     lists = {k: None if p[k] is None else list(p[k]) for k in ("sizes", "unstructured_sizes")}
+    stages = RunCheckpoints(out, "three_point_bend", {"quick": quick, **p}, checkpoints)
     with io.provenance.recording("three_point_bend", {"quick": quick, "out": str(out), **p}), \
             module_constants(globals(), constants):
         return _run(out, quick, p["failure"], progress, lists["sizes"], p["t_factor"],
-                    lists["unstructured_sizes"], p["lattice"], p["compare"], p["tracking"])
+                    lists["unstructured_sizes"], p["lattice"], p["compare"], p["tracking"],
+                    stages=stages)
 
 
 def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
          sizes: list[float] | None, t_factor: float | None,
          unstructured_sizes: list[float] | None, lattice: bool, compare: bool | None,
-         tracking: bool) -> dict:
+         tracking: bool, stages=None) -> dict:
     """The study (``tracking``: crack tracking, :mod:`mdemfx.tracking`; default False, the
     paper's band: tracked, the lattice's peak rose by 9 % at 3 mm, see the README). ``sizes``: cluster sizes ahead of the notch [m] (failure; default quick
     [3 mm], full [1, 1.5, 3, 6] mm: the first is the reference of the objectivity check);
@@ -355,6 +372,9 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
     from mdemfx import io
     from mdemfx.failure import energy_closure
 
+    from mdemfx.io.checkpoints import RunCheckpoints
+
+    stages = stages or RunCheckpoints.off()
     t0 = time.perf_counter()
     res_dir = io.ResultsDir(out)
     if sizes is None:
@@ -384,10 +404,13 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
         tag = f"h{hf / MM:g}mm"
         meshes[tag] = m
         if k == 0:      # the time series of the reference mesh only
-            with io.XdmfSeries(res_dir / f"loading_{tag}.xdmf", m.points, m.triangles) as xs:
-                r = beam_test(m, failure, v, t_max, progress, xs, tracking=tracking)
+            with io.XdmfSeries(res_dir / f"loading_{tag}.xdmf", m.points, m.triangles,
+                               append=stages.restarting) as xs:
+                r = beam_test(m, failure, v, t_max, progress, xs, tracking=tracking,
+                              stages=stages, stage=tag)
         else:
-            r = beam_test(m, failure, v, t_max, progress, tracking=tracking)
+            r = beam_test(m, failure, v, t_max, progress, tracking=tracking, stages=stages,
+                          stage=tag)
         res, sim = r["result"], r["sim"]
         hist = res.history
         if r["hybrid"] is not None:   # the elastic branch before the start: the origin
@@ -421,7 +444,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
     if failure and (compare is None or compare):
         # The hybrid start against a run from zero load, on the coarsest mesh.
         tag = f"h{sizes[-1] / MM:g}mm"
-        z = beam_test(meshes[tag], True, v, t_max, progress, hybrid=False, tracking=tracking)
+        z = beam_test(meshes[tag], True, v, t_max, progress, hybrid=False, tracking=tracking,
+                      stages=stages, stage=f"{tag}_from_zero")
         zr, a_ = z["result"], runs[tag]
 
         def to_peak(h):
@@ -475,7 +499,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
         unstructured = {}
         for hf in (unstructured_sizes or []):
             m = build_mesh(hf, slit=True, quick=quick, lattice=False)
-            r = beam_test(m, failure, v, t_max, progress, tracking=tracking)
+            r = beam_test(m, failure, v, t_max, progress, tracking=tracking, stages=stages,
+                          stage=f"unstructured_h{hf / MM:g}mm")
             res = r["result"]
             unstructured[f"h{hf / MM:g}mm"] = {
                 "h_fine": hf, "n_clusters": m.n_cells, "peak_force": res.peak_load,
@@ -503,7 +528,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
         if tracking and lattice and not quick:
             # The paper's band (no tracking) on the reference lattice: what tracking changes
             # where the band was already objective.
-            r = beam_test(meshes[main_tag], True, v, t_max, progress, tracking=False)
+            r = beam_test(meshes[main_tag], True, v, t_max, progress, tracking=False,
+                          stages=stages, stage=f"{main_tag}_band")
             objectivity["band_on_reference_lattice"] = {
                 "peak_force": r["result"].peak_load,
                 "tracked_over_band_peak_rel_diff": ref / r["result"].peak_load - 1,
@@ -566,7 +592,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="crack tracking instead of the paper's crack band: --set tracking=true")
     p.add_argument("--out", default="results/three_point_bend")
     a, values = parse_args(p, argv, PARAMETERS, flags={"failure": "failure",
-                                                       "tracking": "tracking"})
+                                                       "tracking": "tracking"}, restart=True)
     if a.unstructured and values["failure"]:
         # the sizes of this study unless the case or --set gave them
         defaults = {"sizes": (3 if a.quick else 1) * MM, "compare": False,
@@ -577,7 +603,7 @@ def main(argv: list[str] | None = None) -> int:
                 values[k] = v if k != "sizes" else [v]
     elif a.unstructured:
         values["lattice"] = False
-    s = run(a.out, quick=a.quick, params=values)
+    s = run(a.out, quick=a.quick, params=values, checkpoints=a.checkpoints)
     el = s["elastic"]
     line = (f"three_point_bend: MDEM/FEM stiffness {el['stiffness_rel_diff']:+.2e}, K FEM vs "
             f"Guinea 1998 {el['K_fem_vs_formula']:+.4f}, P_LEFM {el['P_lefm'] / 1e3:.3f} kN")

@@ -47,7 +47,12 @@ Layout of what is written:
 Atomicity: both files are written under hidden temporary names in the destination folder and
 renamed to their final names when the writer is closed (HDF5 first, then the XML that refers
 to it); an exception inside ``with XdmfSeries(...)`` removes the temporary files and leaves any
-older pair of that name untouched. Until then nothing under the final names changes.
+older pair of that name untouched. Until then nothing under the final names changes, except
+through :meth:`XdmfSeries.flush`, which publishes the steps written so far (a copy of the HDF5
+file, then the XML, each renamed into place: a run checkpointed for ``--restart`` flushes its
+series at every checkpoint). ``XdmfSeries(..., append=True)`` goes on with a published pair
+(a resumed run continues its series instead of overwriting it), and
+:meth:`XdmfSeries.truncate` drops the steps after a time (those the resumed run writes again).
 
 The files open in ParaView (``Xdmf3ReaderT``/``Xdmf3ReaderS`` and the legacy ``XDMFReader``) and in
 ``meshio`` (``meshio.xdmf.TimeSeriesReader`` for series, ``meshio.read`` for snapshots).
@@ -274,6 +279,14 @@ class XdmfSeries:
             ParaView reads gzip; lzf is h5py-only). The mesh is never compressed.
         nodal_stress: nodal recoveries of the cell stresses also written as point data,
             ``"spr"`` and/or ``"average"`` (module docstring); ``()`` for none.
+        append: go on with the pair already at ``path`` (a resumed run, ``--restart``): its
+            steps are kept and new ones follow; the mesh must be the same. Without a pair
+            there the series starts empty. :meth:`truncate` drops steps written after a
+            checkpoint's time, :meth:`flush` publishes the steps so far.
+
+    Raises:
+        InputError: with ``append``, a pair at ``path`` that is not an mdemfx series or lies
+            on another mesh.
 
     Example:
         >>> with XdmfSeries("out/run.xdmf", mesh.points, mesh.triangles) as xs:  # doctest: +SKIP
@@ -283,7 +296,7 @@ class XdmfSeries:
 
     def __init__(self, path: str | os.PathLike, points: np.ndarray, triangles: np.ndarray, *,
                  voigt: Collection[str] | None = None, compression: str | None = None,
-                 nodal_stress: Collection[str] = NODAL_STRESS) -> None:
+                 nodal_stress: Collection[str] = NODAL_STRESS, append: bool = False) -> None:
         import h5py
 
         self.nodal_stress = tuple(nodal_stress)
@@ -303,6 +316,13 @@ class XdmfSeries:
         # Remove the temporary files if the writer is dropped without close() (never the
         # final files).
         self._finalizer = weakref.finalize(self, _cleanup, [self._tmp_h5])
+        if append and self.path.is_file() and self.h5_path.is_file():
+            try:
+                self._open_existing()
+            except BaseException:
+                self.abort()
+                raise
+            return
         try:
             self._h5 = h5py.File(self._tmp_h5, "w")
             self._h5.attrs["creator"] = "mdemfx.io.XdmfSeries"
@@ -314,6 +334,86 @@ class XdmfSeries:
         self._root, domain = _xdmf_root()
         self._collection = ET.SubElement(domain, "Grid", Name="mdemfx", GridType="Collection",
                                          CollectionType="Temporal")
+
+    def _open_existing(self) -> None:
+        """Append mode: a copy of the published pair becomes the files being written."""
+        import shutil
+
+        import h5py
+
+        from ..errors import InputError
+
+        where = f"XdmfSeries(append=True): {str(self.path)!r}"
+        shutil.copyfile(self.h5_path, self._tmp_h5)
+        self._h5 = h5py.File(self._tmp_h5, "a")
+        try:
+            root = ET.parse(self.path).getroot()
+        except ET.ParseError as e:
+            raise InputError(f"{where} is not readable XML ({e})") from None
+        coll = [g for g in root.iter("Grid") if g.get("GridType") == "Collection"]
+        if (self._h5.attrs.get("creator") != "mdemfx.io.XdmfSeries" or len(coll) != 1
+                or "/mesh/geometry" not in self._h5):
+            raise InputError(f"{where} is not a time series written by mdemfx.io.XdmfSeries")
+        geo, topo = self._h5["/mesh/geometry"][()], self._h5["/mesh/topology"][()]
+        if (geo.shape != self._geometry.shape or topo.shape != self._topology.shape
+                or not np.array_equal(geo, self._geometry)
+                or not np.array_equal(topo, self._topology)):
+            raise InputError(f"{where} is on another mesh ({len(geo)} points, {len(topo)} "
+                             f"triangles; this series has {self.n_points}, {self.n_cells})")
+        grids = [g for g in coll[0] if g.tag == "Grid"]
+        times = [float(g.find("Time").get("Value")) for g in grids]
+        steps = sorted(self._h5["step"]) if "step" in self._h5 else []
+        if steps != [f"{k:06d}" for k in range(len(times))]:
+            raise InputError(f"{where}: its XML lists {len(times)} steps, its HDF5 file holds "
+                             f"{len(steps)} (a damaged pair)")
+        if "times" in self._h5:
+            del self._h5["times"]
+        self._root, self._collection, self.times = root, coll[0], times
+
+    def truncate(self, time: float) -> int:
+        """Drop the steps written after ``time`` [s] (a resumed run writes them again).
+
+        Returns:
+            The number of steps dropped.
+        """
+        if self._closed:
+            raise RuntimeError(f"XdmfSeries {str(self.path)!r} is closed")
+        grids = [g for g in self._collection if g.tag == "Grid"]
+        n = 0
+        while self.times and self.times[-1] > time:
+            k = len(self.times) - 1
+            self._collection.remove(grids[k])
+            del self._h5[f"/step/{k:06d}"]
+            self.times.pop()
+            n += 1
+        return n
+
+    def flush(self) -> None:
+        """Publish the steps written so far under the final names (atomically, HDF5 first);
+        the series stays open. A run that is killed later leaves these files, which
+        ``append=True`` continues."""
+        import shutil
+
+        if self._closed:
+            raise RuntimeError(f"XdmfSeries {str(self.path)!r} is closed")
+        if not self.times:
+            return
+        if "times" in self._h5:
+            del self._h5["times"]
+        self._h5.create_dataset("/times", data=np.asarray(self.times, dtype=np.float64))
+        self._h5.flush()
+        tmp_h5, tmp_xdmf = _tmp_name(self.h5_path), _tmp_name(self.path)
+        try:
+            shutil.copyfile(self._tmp_h5, tmp_h5)
+            del self._h5["times"]
+            with open(tmp_xdmf, "w", encoding="utf-8") as f:
+                f.write(_xml_text(self._root))
+            os.replace(tmp_h5, self.h5_path)
+            os.replace(tmp_xdmf, self.path)
+        except BaseException:
+            _remove(tmp_h5)
+            _remove(tmp_xdmf)
+            raise
 
     def __enter__(self) -> "XdmfSeries":
         return self
@@ -387,6 +487,8 @@ class XdmfSeries:
             raise RuntimeError(f"XdmfSeries {str(self.path)!r}: no time step was written; "
                                "no file created")
         try:
+            if "times" in self._h5:
+                del self._h5["times"]
             self._h5.create_dataset("/times", data=np.asarray(self.times, dtype=np.float64))
             self._h5.close()
             self._tmp_xdmf = _tmp_name(self.path)
