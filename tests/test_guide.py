@@ -37,8 +37,12 @@ def test_the_guide_has_pages_and_an_index():
     index = (GUIDE / "README.md").read_text(encoding="utf-8")
     for p in PAGES:
         assert f"({p.name})" in index, f"{p.name} is not linked from docs/guide/README.md"
-    for info, _, line in (b for p in PAGES for b in blocks(p)):
-        assert info in ("python", "python skip", "output", "bash", "toml", "text"), (info, line)
+    for p in PAGES:
+        for info, code, line in blocks(p):
+            assert info in ("python", "python skip", "output", "bash", "toml", "text"), \
+                (p.name, info, line)
+            if info.startswith("python"):    # a block not run still compiles
+                compile(code, f"{p.name}:{line}", "exec")
 
 
 def test_every_error_class_is_in_troubleshooting():
