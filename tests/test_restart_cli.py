@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # and cracks within it), no from-zero comparison and no mesh study.
 BRAZILIAN = ["brazilian", "--quick", "--failure", "--quiet", "--set", "h=0.008",
              "--set", "end_factor=1.3", "--set", "compare=false", "--set", "mesh_study=false"]
-BEAM = ["three_point_bend", "--quick", "--failure", "--quiet", "--set", "t_factor=0.6",
+BEAM = ["three_point_bend", "--quick", "--failure", "--quiet", "--set", "t_factor=1", "--set", "sizes=[6e-3]",
         "--set", "compare=false"]
 
 
@@ -66,8 +66,12 @@ def _killed_then_restarted(args, tmp_path, stage_csv, n_ckpt):
     assert not (run / "summary.json").exists()          # it really stopped mid-way
     assert (run / "restart" / "run.json").is_file()
     assert not (ref / "restart").exists()               # --checkpoint-every off: no files
+    stage = stage_csv[len("history_"):-len(".csv")]
+    assert (run / "restart" / f"{stage}.h5").is_file()
     r = _mdemfx([*args, "--restart", str(run)])
     assert r.returncode == 0, r.stderr
+    # it went on from the checkpoint (the n_ckpt-th chunk), not from the start
+    assert f"[restart] {stage}: resumed from" in r.stderr, r.stderr[-2000:]
     a = json.loads((ref / "summary.json").read_text())
     b = json.loads((run / "summary.json").read_text())
     assert _numbers(a) == _numbers(b)
@@ -89,7 +93,7 @@ def test_brazilian_killed_and_restarted_is_the_uninterrupted_run(tmp_path):
 
 
 def test_three_point_bend_killed_and_restarted_is_the_uninterrupted_run(tmp_path):
-    _killed_then_restarted(BEAM, tmp_path, "history_h3mm.csv", 2)
+    _killed_then_restarted(BEAM, tmp_path, "history_h6mm.csv", 2)
 
 
 def _error(args) -> str:
@@ -171,3 +175,51 @@ def test_xdmf_series_append_truncate_flush(tmp_path):
     with XdmfSeries(tmp_path / "new.xdmf", pts, tri, append=True) as zs:
         assert zs.times == []
         zs.write(0.0, {"u": np.zeros((3, 2))})
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_stages_read_back_resume_and_run_in_process(tmp_path, rect_mesh):
+    """Stage A finishes, stage B is stopped after 3 checkpoints; the restart reads A back
+    without building it, resumes B, and both give the results of uninterrupted runs."""
+    import mdemfx as mx
+
+    model = mx.Model(rect_mesh, mx.Material.isotropic(10e9, 0.25),
+                     [mx.Fixed("left"), mx.Velocity("right", "x", 0.01, ramp=1e-3)])
+    built = []
+
+    def build(name):
+        def make():
+            built.append(name)
+            test = mx.LabTest(mx.Simulation(model), load_groups=["right"], load_direction=(1, 0),
+                              chunk_steps=20, damping=mx.Damping(local=0.7))
+            test.notes["loads"] = []
+            return test, 3e-3
+        return make
+
+    def frame(sim, test):
+        test.notes["loads"].append(test.rows["load"][-1])
+
+    ref = {k: RunCheckpoints.off().labtest(k, build(k), on_chunk=frame)[1] for k in "AB"}
+    plan = CheckpointPlan(every_s=0.0)
+    stages = RunCheckpoints(tmp_path, "demo", {"x": 1}, plan)
+    stages.labtest("A", build("A"), on_chunk=frame)
+    first = stages.saves
+
+    def stopping(sim, test):
+        frame(sim, test)
+        if stages.saves - first >= 3:        # after B's third checkpoint
+            raise _Stop
+    with pytest.raises(_Stop):
+        stages.labtest("B", build("B"), on_chunk=stopping)
+    built.clear()
+    again = RunCheckpoints(tmp_path, "demo", {"x": 1}, CheckpointPlan(tmp_path, 0.0))
+    out = {k: again.labtest(k, build(k), on_chunk=frame) for k in "AB"}
+    assert built == []                                   # nothing built anew
+    for k in "AB":
+        test, res = out[k]
+        for col, v in ref[k].history.items():
+            assert np.array_equal(res.history[col], v), (k, col)
+        assert test.notes["loads"] == list(ref[k].history["load"][1:])

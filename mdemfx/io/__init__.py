@@ -12,6 +12,8 @@ complete new one, never a partial one.
 * :mod:`mdemfx.io.restart`: restart files (``Simulation.save``, ``mdemfx.load_simulation``,
   ``LabTest.save`` / ``LabTest.resume``, :class:`~mdemfx.io.restart.Checkpoint`); imported on
   use, not here.
+* :mod:`mdemfx.io.checkpoints`: a workflow run's restartable stages (``mdemfx run ...
+  --restart DIR``); imported on use.
 * :mod:`mdemfx.io.provenance`: the run record (version, commit, parameters, mesh hashes) that
   :func:`write_summary` adds to ``summary.json``.
 * :mod:`mdemfx.io.progress`: progress bars (tqdm) and progress lines.

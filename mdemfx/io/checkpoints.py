@@ -197,15 +197,20 @@ class RunCheckpoints:
         """
         from ..loading import LabTest
 
+        from .progress import line
+
         f = self.path(stage)
         test = None
         if self.restarting and f.is_file():
             test = LabTest.resume(f, progress=progress)
             if "result" in test.notes:           # finished before the stop
+                line(f"[restart] {stage}: finished before the stop, read back from {f}")
                 return test, test.notes["result"]
             if series is not None:
                 series.truncate(test.sim.time)
             max_time = test.notes["max_time"]
+            line(f"[restart] {stage}: resumed from {f} at step {test.sim.step} "
+                 f"(t = {test.sim.time:.6e} s)")
         if test is None:
             test, max_time = build()
             test.progress = progress
