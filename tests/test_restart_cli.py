@@ -27,7 +27,9 @@ ROOT = Path(__file__).resolve().parent.parent
 # and cracks within it), no from-zero comparison and no mesh study.
 BRAZILIAN = ["brazilian", "--quick", "--failure", "--quiet", "--set", "h=0.008",
              "--set", "end_factor=1.3", "--set", "compare=false", "--set", "mesh_study=false"]
-BEAM = ["three_point_bend", "--quick", "--failure", "--quiet", "--set", "t_factor=1", "--set", "sizes=[6e-3]",
+# The quick beam on 6 mm clusters, loaded 3 x faster than the quick study: it peaks and unloads.
+BEAM = ["three_point_bend", "--quick", "--failure", "--quiet", "--set", "t_factor=1",
+        "--set", "sizes=[6e-3]", "--set", "load_periods=4",
         "--set", "compare=false"]
 
 
