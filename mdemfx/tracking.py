@@ -26,7 +26,8 @@ approach", Comput. Struct. 110):
    farther away a new crack may start (several cracks grow at once). Shear failure
    (Mohr–Coulomb) is not tracked and works as without tracking.
 
-5. the cluster softens with the strain of a displacement jump across its segment (the
+5. optionally (``CrackTracking(kinematics="jump")``) the cluster softens with the strain
+   of a displacement jump across its segment (the
    kinematics of an embedded discontinuity, Oliver 1996, "Modelling strong discontinuities in
    solid mechanics via strain softening constitutive equations", Int. J. Numer. Meth. Engng
    39; ``CrackTracking.kinematics``), not with the band's ``n₁ ⊗ n₁``, which cannot follow
@@ -97,22 +98,29 @@ class CrackTracking:
             tracked ones (the 15° strip: 11.2 mm of crack over its 10 mm section; the quick
             study's largest error 18 %) and the L panel's energy closure rose to 2.2e-3.
         kinematics: the plastic strain of a tracked cluster's tension softening.
-            ``"jump"`` (the default): the strain of a displacement jump across its segment,
+            ``"jump"``: the strain of a displacement jump across its segment,
             ``Δεᵖ = Δλ sym(n₁ ⊗ ĝ)``, ``ĝ = ∇N_i/(n₁·∇N_i)`` with ``N_i`` the P1 shape
             function of the node alone on one side of the segment (the kinematics of the
             embedded strong discontinuity, Oliver 1996; Oliver, Huespe & Samaniego 2003 for
-            the triangle). ``"band"``: ``Δεᵖ = Δλ n₁ ⊗ n₁`` as the untracked band. A P1
+            the triangle). ``"band"`` (the default): ``Δεᵖ = Δλ n₁ ⊗ n₁`` as the untracked
+            band. A P1
             cluster crossed obliquely can open only by a strain ``sym(w ⊗ ∇N_i)``, whose
             tangential part ``n₁ ⊗ n₁`` cannot give: its elastic remainder loads the
             clusters around (stress locking). On a lattice column, ``∇N_i ∥ n₁`` and both
             coincide. The yield function (σ₁), κ, Hᵉ and the dissipation (``σ : m = σ₁``)
-            are the same for both.
+            are the same for both. Measured on the notched beam: with ``"jump"`` the
+            lattice and the 1–6 mm unstructured meshes peak within 2.8 % of each other and
+            within 2.1 % of the cohesive crack (``mdemfx.fem.cohesive``: 3.315 kN), with
+            ``"band"`` 4.9 % above it on the lattice and 8.5 % on a 3 mm unstructured mesh.
+            Not the default yet: the L panel's quick energy closure rises to 1.8e-2 with it
+            (1e-4 with ``"band"``; not explained), and the Brazilian discs at H = 40 MPa
+            spread by 5.4 % over 4–2 mm (2.1 % with ``"band"``).
     """
     exclusion: float = 3.0
     gap: float = 0.25
     merge: float = 1.5
     release: float = math.inf
-    kinematics: str = "jump"
+    kinematics: str = "band"
 
     def __post_init__(self) -> None:
         if self.kinematics not in KINEMATICS:

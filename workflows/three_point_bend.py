@@ -78,8 +78,12 @@ UNLOAD_AT = 0.5     # unload when the load has fallen to this fraction of the pe
 #: (P1 around the notch), and its peak 9.7 % above; with 1 mm there, 6 % and 2 %.
 H_NOTCH = 1 * MM
 #: With --tracking: a held cluster past this × its strength starts a crack of its own
-#: (``CrackTracking(release=)``, as the ``brazilian`` workflow; see README).
+#: (``CrackTracking(release=)``, as the ``brazilian`` workflow; see README), and the tracked
+#: clusters soften with the strain of a jump across their segment (``kinematics``): with the
+#: band's flow the tracked peaks lay 4.9 % (1 mm lattice) to 8.5 % (3 mm unstructured) above
+#: the cohesive crack's, with the jump's within 2.1 % of it on every mesh (README).
 TRACKING_RELEASE = 1.5
+TRACKING_KINEMATICS = "jump"
 
 
 def h_notch(h_fine: float, quick: bool = False) -> float:
@@ -331,7 +335,7 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
             if trk is True:
                 from mdemfx.tracking import CrackTracking
 
-                trk = CrackTracking(release=TRACKING_RELEASE)
+                trk = CrackTracking(release=TRACKING_RELEASE, kinematics=TRACKING_KINEMATICS)
             sim = FractureSimulation(model, Strength(f_t=F_T, H=H_SOFT, h_c=H_C,
                                                      regularize=regularize), tracking=trk)
         else:

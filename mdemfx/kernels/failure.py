@@ -207,8 +207,7 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
     softens with the flow ``m = sym(n₁ ⊗ ĝ)``, ``ĝ = g/(n₁·g)``, ``g = tgrad[c]`` (the
     strain of a jump across its segment, :class:`mdemfx.tracking.CrackTracking`
     ``kinematics``): ``Δλ = F/(aᵀCm − Hᵉ)`` with ``a = n₁ ⊗ n₁``; ``σ : m = σ₁``, so κ is as
-    for ``m = a``; its dissipation is the stored energy each return removes (exact, so the
-    energy balance closes; ``∫ f_t dκ`` plus what a turning σ₁ sheds past κ_c).
+    for ``m = a``, and so is the dissipation ``∫ f_t dκ A t``.
     """
     sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
     # Tension cut-off: onset (f_tᵉ, Hᵉ, hᵉ from the σ₁ direction then), then softening.
@@ -274,14 +273,7 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
                 dl = (s1 - ft_k) / denom if denom > 1e-12 * mCm else kc - k
             if k + dl >= kc:
                 dl = s1 / mCm          # the strength is zero from κ_c on
-            if jump:
-                # The stored energy ½ fᵀK̄⁻¹f the return removes, exactly: the jump's flow is
-                # not coaxial with σ, σ₁ turns during the return and goes on shedding stress
-                # past κ_c, where ∫f_t dκ books nothing (L panel quick: energy closure 2.9e-2).
-                diss[c, 0] += dl * (f0 * w0 + f1 * w1 + f2 * w2) - 0.5 * dl * dl * (
-                    q0 * w0 + q1 * w1 + q2 * w2)
-            else:
-                diss[c, 0] += softening_dissipation(cft[c], cHe[c], k, k + dl) * At[c]
+            diss[c, 0] += softening_dissipation(cft[c], cHe[c], k, k + dl) * At[c]
             f0 -= dl * q0
             f1 -= dl * q1
             f2 -= dl * q2
