@@ -282,6 +282,31 @@ def damping() -> Damping:
     return Damping(viscous=2.0 * DAMPING_RATIO * 2.0 * np.pi / flexural_period())
 
 
+def _plot_curves(res_dir, hist: dict, main_tag: str, el: dict, coh_curve: dict | None) -> None:
+    """force–CMOD and force–deflection of the reference mesh with the references the
+    repository has: the elastic FEM compliances, the LEFM peak load (Guinea et al. 1998,
+    K_IC = √(E G_f)) and, when given, the cohesive crack's curve (no test data of the paper's
+    Fig. 12 is in the repository)."""
+    from mdemfx.io.plots import plot_curves_regions
+
+    p_ref = np.array([0.0, 1.1 * float(np.nanmax(hist["load"]))])
+    for key, name, compliance, fname, title in (
+            ("cmod", "CMOD [mm]", el["cmod_per_load_fem"], "force_cmod.png",
+             "Three-point bend: force–CMOD (Fig. 12)"),
+            ("deflection", "load-point deflection [mm]", 1.0 / el["stiffness_fem"],
+             "force_deflection.png", "Three-point bend: force–deflection")):
+        refs = {f"elastic (FEM {'compliance' if key == 'cmod' else 'stiffness'})": (
+                    compliance * p_ref / MM, p_ref / 1e3),
+                "LEFM peak load (Guinea et al. 1998)": (
+                    [0.0, float(np.nanmax(hist[key])) / MM], [el["P_lefm"] / 1e3] * 2)}
+        if coh_curve is not None:
+            refs["cohesive crack (Petersson 1981)"] = (coh_curve[key] / MM,
+                                                       coh_curve["load"] / 1e3)
+        plot_curves_regions(res_dir / fname,
+                            {f"MDEM {main_tag}": (hist[key] / MM, hist["load"] / 1e3)},
+                            name, "load [kN]", title=title, references=refs)
+
+
 def cohesive_reference(n_lig: int = 170) -> dict:
     """The same beam with Hillerborg's cohesive crack on the symmetry line (Petersson's
     influence-matrix method, :mod:`mdemfx.fem.cohesive`; ``benchmarks/beam_cohesive.py`` runs
@@ -291,7 +316,8 @@ def cohesive_reference(n_lig: int = 170) -> dict:
 
     Returns:
         peak_force [N], cmod_at_peak [m], fictitious crack length at the peak above the notch
-        [m], ligament spacing [m].
+        [m], ligament spacing [m], ``curve``: load [N], CMOD and deflection [m] to 30 % of the
+        peak after it.
     """
     from mdemfx.fem.cohesive import (half_beam_model, ligament_influence, linear_softening_wc,
                                      petersson)
@@ -303,12 +329,14 @@ def cohesive_reference(n_lig: int = 170) -> dict:
                           "h_contact": min(s, 1 * MM), "grow": W / 2})
     G_f = H_C * F_T ** 2 / (2 * H_SOFT)
     curve = petersson(ligament_influence(half_beam_model(mesh, ROCK, B)), F_T,
-                      linear_softening_wc(F_T, G_f), stop_load=0.9)
+                      linear_softening_wc(F_T, G_f), stop_load=0.3)
     pk = curve.peak
     return {"peak_force": float(pk["load"]), "cmod_at_peak": float(pk["cmod"]),
             "fictitious_crack_at_peak": float(pk["tip"] - A0), "spacing": s,
             "method": "Hillerborg cohesive crack on the symmetry line, Petersson 1981 "
-                      "(mdemfx.fem.cohesive)"}
+                      "(mdemfx.fem.cohesive)",
+            "curve": {"load": np.asarray(curve.load), "cmod": np.asarray(curve.cmod),
+                      "deflection": np.asarray(curve.deflection)}}
 
 
 def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, series=None,
@@ -544,27 +572,9 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             log(f"[three_point_bend] {tag} from zero: peak {zr.peak_load / 1e3:.3f} kN "
                 f"(hybrid {100 * hybrid_cmp['peak_rel_diff']:+.2f} %), {zr.steps} steps "
                 f"(hybrid {a_['steps']})")
-    # The references the repository has: the elastic FEM compliances of the notched beam
-    # (CMOD and load point) and the LEFM peak load (Guinea et al. 1998, K_IC = √(E G_f));
-    # no test data of the paper's Fig. 12 is in the repository.
-    from mdemfx.io.plots import plot_curves_regions
-
-    p_ref = np.array([0.0, 1.1 * float(np.nanmax(hist["load"]))])
-    lefm = ([0.0, float(np.nanmax(hist["cmod"])) / MM], [el["P_lefm"] / 1e3] * 2)
-    plot_curves_regions(res_dir / "force_cmod.png",
-                        {f"MDEM {main_tag}": (hist["cmod"] / MM, hist["load"] / 1e3)},
-                        "CMOD [mm]", "load [kN]", title="Three-point bend: force–CMOD (Fig. 12)",
-                        references={"elastic (FEM compliance)": (
-                            el["cmod_per_load_fem"] * p_ref / MM, p_ref / 1e3),
-                            "LEFM peak load (Guinea et al. 1998)": lefm})
-    lefm = ([0.0, float(np.nanmax(hist["deflection"])) / MM], [el["P_lefm"] / 1e3] * 2)
-    plot_curves_regions(res_dir / "force_deflection.png",
-                        {f"MDEM {main_tag}": (hist["deflection"] / MM, hist["load"] / 1e3)},
-                        "load-point deflection [mm]", "load [kN]",
-                        references={"elastic (FEM stiffness)": (
-                            p_ref / el["stiffness_fem"] / MM, p_ref / 1e3),
-                            "LEFM peak load (Guinea et al. 1998)": lefm},
-                        title="Three-point bend: force–deflection")
+    # With failure (full): the cohesive crack on the symmetry line, the independent reference.
+    coh = cohesive_reference() if failure and not quick else None
+    _plot_curves(res_dir, hist, main_tag, el, coh.pop("curve") if coh else None)
     objectivity = None
     if failure and len(sizes) > 1:
         # Curves overlaid on a common CMOD grid (the loading branch).
@@ -623,9 +633,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             objectivity["unstructured"] = unstructured
             objectivity["unstructured_peak_max_rel_diff"] = float(max(
                 abs(u["peak_rel_diff_vs_reference"]) for u in unstructured.values()))
-        if not quick:
+        if coh is not None:
             # The independent reference: a cohesive crack on the symmetry line (no band).
-            coh = cohesive_reference()
             coh["peak_rel_diff_vs_reference_lattice"] = ref / coh["peak_force"] - 1
             for u in unstructured.values():
                 u["peak_rel_diff_vs_cohesive"] = u["peak_force"] / coh["peak_force"] - 1
@@ -675,6 +684,9 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
         if failure else None,
         "crack_length_paper": 0.022, "crack_length_test": 0.025,
         "objectivity": objectivity, "lefm": lefm, "hybrid_vs_from_zero": hybrid_cmp,
+        "cohesive_reference": coh,
+        "peak_rel_diff_vs_cohesive": (main["peak_force"] / coh["peak_force"] - 1
+                                      if coh else None),
         "energy_closure_max": (max(r_["energy_closure"]["max_abs_error"] for r_ in runs.values())
                                if failure else None),
         "ke_over_se_max": max(r_["ke_over_se_max"] for r_ in runs.values()),
