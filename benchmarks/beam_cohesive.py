@@ -43,28 +43,19 @@ from mdemfx.fem.cohesive import (half_beam_model, ligament_influence, linear_sof
                                  petersson)
 from mdemfx.fracture import specimens as sp
 from mdemfx.io.results import check_output_dir, write_csv, write_summary
-from mdemfx.material import Material
-from mdemfx.mesh import mesh_from_geo
 
 ROOT = Path(__file__).resolve().parent.parent
-GEO = ROOT / "meshes" / "half_beam.geo"
-MM, MPA = 1e-3, 1e6
-L, W, S, A0, B = 276 * MM, 99.9 * MM, 254 * MM, 15 * MM, 24 * MM
-E, NU = 10e9, 0.25
-F_T, H_SOFT, H_C = 5.1 * MPA, 40 * MPA, 1 * MM
+sys.path.insert(0, str(ROOT / "workflows"))
+import three_point_bend as tb  # noqa: E402  (the beam's geometry, material and half mesh)
+
+MM = tb.MM
+L, W, S, A0, B = tb.L, tb.W, tb.S, tb.A0, tb.B
+E, NU = tb.E, tb.NU
+F_T, H_SOFT, H_C = tb.F_T, tb.H_SOFT, tb.H_C
 G_F = H_C * F_T ** 2 / (2 * H_SOFT)
-ROCK = Material.isotropic(E, NU, 2500.0, plane="stress", name="berea")
-L_SUPPORT = L_LOAD = 5 * MM
-
-
-def half_mesh(n_lig: int, fixed_far: bool = False):
-    """The half beam with ``n_lig`` ligament segments: size s = (W − a0)/n_lig at the symmetry
-    line, 5 s far away and s at the support (``fixed_far``: 5 mm and 1 mm)."""
-    s = (W - A0) / n_lig
-    h, hc = (5 * MM, L_SUPPORT / 5) if fixed_far else (5 * s, min(s, L_SUPPORT / 5))
-    return mesh_from_geo(GEO, {"L": L, "W": W, "S": S, "a0": A0, "l_support": L_SUPPORT,
-                               "l_load": L_LOAD, "n_lig": n_lig, "h": h, "h_contact": hc,
-                               "grow": W / 2})
+ROCK = tb.ROCK
+L_SUPPORT, L_LOAD = tb.L_SUPPORT, tb.L_LOAD
+half_mesh = tb.half_beam_mesh
 
 
 def estimates(K_per_P_fem: float) -> dict:

@@ -44,7 +44,7 @@ from typing import Any, Iterator, Mapping, MutableMapping, Sequence
 from .errors import InputError
 
 __all__ = ["Parameter", "ParameterSet", "ParameterError", "add_arguments", "parse_args",
-           "module_constants", "CASE_KEYS"]
+           "module_constants", "material_parameters", "CASE_KEYS"]
 
 #: Top-level keys a case file may have.
 CASE_KEYS = ("workflow", "parameters")
@@ -423,6 +423,36 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None,
         check_output_dir(a.out)
     progress.set_quiet(a.quiet)
     return a, values
+
+
+def material_parameters(E: float, nu: float, *, plane: str | None = None,
+                        rho: float | None = None, rho_note: str | None = None,
+                        f_t: float | None = None, G_f: float | None = None,
+                        H: float | None = None, h_c: float | None = None) -> list[Parameter]:
+    """The material's parameters of a workflow, in the usual order and words: ``E``, ``nu``
+    (``plane``: e.g. "plane strain", added to its meaning), ``rho`` (``rho_note`` likewise),
+    ``f_t``, ``G_f`` or ``H`` (the softening given one way or the other) and ``h_c``; a name
+    whose default is None is left out. SI units."""
+    pos = dict(lo=0.0, lo_open=True)
+    out = [Parameter("E", E, "Pa", "Young's modulus", **pos),
+           Parameter("nu", nu, "-", "Poisson's ratio" + (f" ({plane})" if plane else ""),
+                     lo=0.0, hi=0.5, hi_open=True)]
+    if rho is not None:
+        out.append(Parameter("rho", rho, "kg/m^3",
+                             "density" + (f" ({rho_note})" if rho_note else ""), **pos))
+    if f_t is not None:
+        out.append(Parameter("f_t", f_t, "Pa", "tensile strength", **pos))
+    if G_f is not None:
+        out.append(Parameter("G_f", G_f, "J/m^2", "fracture energy (H = h_c f_t^2 / 2 G_f)",
+                             **pos))
+    if H is not None:
+        out.append(Parameter("H", H, "Pa", "softening modulus at h_c (G_f = h_c f_t^2 / 2H)",
+                             **pos))
+    if h_c is not None:
+        # Without G_f or H here (a workflow listing H apart), say how G_f follows.
+        note = "" if (G_f is not None or H is not None) else " (G_f = h_c f_t^2 / 2H)"
+        out.append(Parameter("h_c", h_c, "m", "band width at which H is given" + note, **pos))
+    return out
 
 
 @contextlib.contextmanager

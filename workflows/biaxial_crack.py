@@ -54,7 +54,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Fixed, Model, Pressure
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "crack_plate.geo"
@@ -71,8 +72,7 @@ PARAMETERS = ParameterSet("biaxial_crack", [
     Parameter("a", A, "m", "crack half length", lo=0.0, lo_open=True),
     Parameter("sigma", SIGMA, "Pa", "remote vertical compression (applied as a pressure)",
               lo=0.0, lo_open=True),
-    Parameter("E", 10e9, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", 0.25, "-", "Poisson's ratio (plane strain)", lo=0.0, hi=0.5, hi_open=True),
+    *material_parameters(10e9, 0.25, plane="plane strain"),
     Parameter("lambdas", LAMBDAS, "-", "lateral/vertical compression ratios", many=True,
               lo=0.0, hi=1.0),
     Parameter("mus", MUS, "-", "friction coefficients of the crack faces", many=True, lo=0.0),

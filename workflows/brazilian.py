@@ -58,7 +58,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Displacement, Fixed, Model, Pressure, Velocity
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "brazilian.geo"
@@ -98,12 +99,7 @@ PARAMETERS = ParameterSet("brazilian", [
     Parameter("R", R, "m", "disc radius", lo=0.0, lo_open=True),
     Parameter("t", T, "m", "disc thickness (plane stress)", lo=0.0, lo_open=True),
     Parameter("arc", ARC, "deg", "angle of each loading arc", lo=0.0, hi=90.0, lo_open=True),
-    Parameter("E", E, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", NU, "-", "Poisson's ratio", lo=0.0, hi=0.5, hi_open=True),
-    Parameter("rho", RHO, "kg/m^3", "density", lo=0.0, lo_open=True),
-    Parameter("f_t", F_T, "Pa", "tensile strength", lo=0.0, lo_open=True),
-    Parameter("h_c", H_C, "m", "band width at which H is given (G_f = h_c f_t^2 / 2H)",
-              lo=0.0, lo_open=True),
+    *material_parameters(E, NU, rho=RHO, f_t=F_T, h_c=H_C),
     Parameter("h", None, "m", "cluster size (auto: 4 mm quick / 2 mm full elastic, 6 / 3 mm "
               "with failure); half of it along the arcs", lo=0.0, lo_open=True),
     Parameter("load_transits", None, "-", "loading time to 1.3 x the first-tension load, in "

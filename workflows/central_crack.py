@@ -46,7 +46,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Fixed, Model, Traction
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "crack_plate.geo"
@@ -60,8 +61,7 @@ PARAMETERS = ParameterSet("central_crack", [
     Parameter("a", A, "m", "crack half length", lo=0.0, lo_open=True),
     Parameter("sigma", SIGMA, "Pa", "remote tension", lo=0.0, lo_open=True),
     Parameter("plate", 100.0, "-", "plate side over a (taken as infinite)", lo=10.0),
-    Parameter("E", 10e9, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", 0.25, "-", "Poisson's ratio (plane strain)", lo=0.0, hi=0.5, hi_open=True),
+    *material_parameters(10e9, 0.25, plane="plane strain"),
     Parameter("betas", None, "deg", "crack inclinations (auto: 0/30/60/90 quick, 0..90 by 15 "
               "full)", many=True, lo=0.0, hi=90.0),
     Parameter("h_tip", None, "m", "cluster size at the tips (auto: a/20 quick, a/100 full)",

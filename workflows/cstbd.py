@@ -139,7 +139,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import Mesh, mesh_from_geo
 from mdemfx.model import Displacement, Fixed, Model, Velocity
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "cstbd.geo"
@@ -177,13 +178,7 @@ PARAMETERS = ParameterSet("cstbd", [
     Parameter("a", A, "m", "slit half length", lo=0.0, lo_open=True),
     Parameter("t", T, "m", "disc thickness (plane stress)", lo=0.0, lo_open=True),
     Parameter("arc", ARC, "deg", "angle of each loading arc", lo=0.0, hi=90.0, lo_open=True),
-    Parameter("E", E, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", NU, "-", "Poisson's ratio", lo=0.0, hi=0.5, hi_open=True),
-    Parameter("rho", RHO, "kg/m^3", "density", lo=0.0, lo_open=True),
-    Parameter("f_t", F_T, "Pa", "tensile strength", lo=0.0, lo_open=True),
-    Parameter("G_f", G_F, "J/m^2", "fracture energy (H = h_c f_t^2 / 2 G_f)", lo=0.0,
-              lo_open=True),
-    Parameter("h_c", H_C, "m", "band width at which H is given", lo=0.0, lo_open=True),
+    *material_parameters(E, NU, rho=RHO, f_t=F_T, G_f=G_F, h_c=H_C),
     Parameter("mu", MU, "-", "friction coefficient of the slit faces", lo=0.0),
     Parameter("penalty", PENALTY, "-", "slit joints' normal stiffness factor", lo=0.0,
               lo_open=True),

@@ -67,7 +67,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Displacement, Fixed, Model, Velocity
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 from mdemfx.reference_data import l_panel as ref
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -105,14 +106,8 @@ PATH_LENGTH_FACTOR = 1.5
 #: are the reference's material, mdemfx.reference_data.l_panel, and the constants above; the
 #: experimental curve and envelope it is compared with stay the reference's).
 PARAMETERS = ParameterSet("l_panel", [
-    Parameter("E", E, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", NU, "-", "Poisson's ratio", lo=0.0, hi=0.5, hi_open=True),
-    Parameter("rho", RHO, "kg/m^3", "density (assumed: the source gives none)", lo=0.0,
-              lo_open=True),
-    Parameter("f_t", F_T, "Pa", "tensile strength", lo=0.0, lo_open=True),
-    Parameter("G_f", G_F, "J/m^2", "fracture energy (H = h_c f_t^2 / 2 G_f)", lo=0.0,
-              lo_open=True),
-    Parameter("h_c", H_C, "m", "band width at which H is given", lo=0.0, lo_open=True),
+    *material_parameters(E, NU, rho=RHO, rho_note="assumed: the source gives none", f_t=F_T,
+                         G_f=G_F, h_c=H_C),
     Parameter("sizes", None, "m", "cluster sizes in the crack region, two meshes (auto: 40/20 "
               "mm quick, 10/5 mm full)", many=True, lo=0.0, lo_open=True),
     Parameter("h_far", None, "m", "cluster size elsewhere (auto: 50 mm quick, 25 mm full)",

@@ -41,7 +41,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Fixed, Model, Traction
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "crack_plate.geo"
@@ -56,8 +57,7 @@ PARAMETERS = ParameterSet("noncollinear_cracks", [
               lo_open=True),
     Parameter("sigma", SIGMA, "Pa", "remote tension", lo=0.0, lo_open=True),
     Parameter("plate", 40.0, "-", "plate side over a", lo=10.0),
-    Parameter("E", 10e9, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", 0.25, "-", "Poisson's ratio (plane strain)", lo=0.0, hi=0.5, hi_open=True),
+    *material_parameters(10e9, 0.25, plane="plane strain"),
     Parameter("thetas", None, "deg", "crack inclinations ±θ (auto: 0/20/40 quick, 0..60 by 10 "
               "full)", many=True, lo=0.0, hi=80.0),
     Parameter("h_tip", None, "m", "cluster size at the tips (auto: a/50 quick, a/200 full)",

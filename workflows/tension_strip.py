@@ -74,7 +74,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Fixed, Model, Velocity
 from mdemfx.io.progress import Bar, line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "tension_strip.geo"
@@ -97,13 +98,7 @@ ANGLE_H, ANGLE_H_QUICK = 1e-3, 2e-3   # their cluster size [m]
 PARAMETERS = ParameterSet("tension_strip", [
     Parameter("L", L, "m", "strip length", lo=0.0, lo_open=True),
     Parameter("W", W, "m", "strip width", lo=0.0, lo_open=True),
-    Parameter("E", E, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", NU, "-", "Poisson's ratio (plane strain)", lo=0.0, hi=0.5, hi_open=True),
-    Parameter("rho", RHO, "kg/m^3", "density", lo=0.0, lo_open=True),
-    Parameter("f_t", FT, "Pa", "tensile strength", lo=0.0, lo_open=True),
-    Parameter("G_f", GF, "J/m^2", "fracture energy (H = h_c f_t^2 / 2 G_f)", lo=0.0,
-              lo_open=True),
-    Parameter("h_c", HC, "m", "band width at which H is given", lo=0.0, lo_open=True),
+    *material_parameters(E, NU, plane="plane strain", rho=RHO, f_t=FT, G_f=GF, h_c=HC),
     Parameter("weak", WEAK, "-", "strength of the weak column over f_t", lo=0.0, hi=1.0,
               lo_open=True),
     Parameter("duration", None, "s", "time of the pull (the rate; auto: 3 ms quick, 6 ms "

@@ -51,7 +51,8 @@ from mdemfx.material import Material
 from mdemfx.mesh import mesh_from_geo
 from mdemfx.model import Displacement, Fixed, Model, Velocity
 from mdemfx.io.progress import line as log
-from mdemfx.parameters import Parameter, ParameterSet, module_constants, parse_args
+from mdemfx.parameters import (Parameter, ParameterSet, material_parameters, module_constants,
+                               parse_args)
 
 ROOT = Path(__file__).resolve().parent.parent
 GEO = ROOT / "meshes" / "three_point_bend.geo"
@@ -116,13 +117,7 @@ PARAMETERS = ParameterSet("three_point_bend", [
     Parameter("S", S, "m", "span between the supports", lo=0.0, lo_open=True),
     Parameter("a0", A0, "m", "notch depth", lo=0.0, lo_open=True),
     Parameter("B", B, "m", "beam thickness (plane stress)", lo=0.0, lo_open=True),
-    Parameter("E", E, "Pa", "Young's modulus", lo=0.0, lo_open=True),
-    Parameter("nu", NU, "-", "Poisson's ratio", lo=0.0, hi=0.5, hi_open=True),
-    Parameter("rho", RHO, "kg/m^3", "density", lo=0.0, lo_open=True),
-    Parameter("f_t", F_T, "Pa", "tensile strength", lo=0.0, lo_open=True),
-    Parameter("H", H_SOFT, "Pa", "softening modulus at h_c (G_f = h_c f_t^2 / 2H)", lo=0.0,
-              lo_open=True),
-    Parameter("h_c", H_C, "m", "band width at which H is given", lo=0.0, lo_open=True),
+    *material_parameters(E, NU, rho=RHO, f_t=F_T, H=H_SOFT, h_c=H_C),
     Parameter("unload_at", UNLOAD_AT, "-", "unload once the load has fallen to this fraction "
               "of the peak", lo=0.0, hi=1.0),
     Parameter("damping_ratio", DAMPING_RATIO, "-", "mass-proportional damping, fraction of "
@@ -307,6 +302,22 @@ def _plot_curves(res_dir, hist: dict, main_tag: str, el: dict, coh_curve: dict |
                             name, "load [kN]", title=title, references=refs)
 
 
+#: Support and load segments of ``meshes/three_point_bend.geo`` (its defaults) [m].
+L_SUPPORT = L_LOAD = 5 * MM
+
+
+def half_beam_mesh(n_lig: int, fixed_far: bool = False):
+    """The beam's half x ≥ 0 for the cohesive crack (``meshes/half_beam.geo``) with ``n_lig``
+    ligament segments: size s = (W − a0)/n_lig at the symmetry line, 5 s far away and
+    min(s, l_support/5) at the support (``fixed_far``: 5 mm and l_support/5 on every mesh)."""
+    s = (W - A0) / n_lig
+    h, hc = (5 * MM, L_SUPPORT / 5) if fixed_far else (5 * s, min(s, L_SUPPORT / 5))
+    return mesh_from_geo(ROOT / "meshes" / "half_beam.geo",
+                         {"L": L, "W": W, "S": S, "a0": A0, "l_support": L_SUPPORT,
+                          "l_load": L_LOAD, "n_lig": n_lig, "h": h, "h_contact": hc,
+                          "grow": W / 2})
+
+
 def cohesive_reference(n_lig: int = 170) -> dict:
     """The same beam with Hillerborg's cohesive crack on the symmetry line (Petersson's
     influence-matrix method, :mod:`mdemfx.fem.cohesive`; ``benchmarks/beam_cohesive.py`` runs
@@ -323,10 +334,7 @@ def cohesive_reference(n_lig: int = 170) -> dict:
                                      petersson)
 
     s = (W - A0) / n_lig
-    mesh = mesh_from_geo(ROOT / "meshes" / "half_beam.geo",
-                         {"L": L, "W": W, "S": S, "a0": A0, "l_support": 5 * MM,
-                          "l_load": 5 * MM, "n_lig": n_lig, "h": 5 * s,
-                          "h_contact": min(s, 1 * MM), "grow": W / 2})
+    mesh = half_beam_mesh(n_lig)
     G_f = H_C * F_T ** 2 / (2 * H_SOFT)
     curve = petersson(ligament_influence(half_beam_model(mesh, ROCK, B)), F_T,
                       linear_softening_wc(F_T, G_f), stop_load=0.3)

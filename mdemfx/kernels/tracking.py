@@ -222,13 +222,16 @@ def lone_node_gradient(X0: np.ndarray, tri: np.ndarray, c: int, x0: float, y0: f
     """
     dx = x1 - x0
     dy = y1 - y0
-    side = np.empty(3)
-    for v in range(3):
-        side[v] = _cross(dx, dy, X0[tri[c, v], 0] - x0, X0[tri[c, v], 1] - y0)
+    s0 = _cross(dx, dy, X0[tri[c, 0], 0] - x0, X0[tri[c, 0], 1] - y0)
+    s1 = _cross(dx, dy, X0[tri[c, 1], 0] - x0, X0[tri[c, 1], 1] - y0)
+    s2 = _cross(dx, dy, X0[tri[c, 2], 0] - x0, X0[tri[c, 2], 1] - y0)
     for v in range(3):
         j = (v + 1) % 3
         k = (v + 2) % 3
-        if side[v] * side[j] < 0.0 and side[v] * side[k] < 0.0:
+        sv = s0 if v == 0 else (s1 if v == 1 else s2)
+        sj = s0 if j == 0 else (s1 if j == 1 else s2)
+        sk = s0 if k == 0 else (s1 if k == 1 else s2)
+        if sv * sj < 0.0 and sv * sk < 0.0:
             i = tri[c, v]
             a = tri[c, j]
             b = tri[c, k]
