@@ -23,12 +23,13 @@ def _run(tmp_path, rp):
 
 
 def test_ramped_reversal_unloads_quasi_statically(tmp_path):
-    """Sudden (0, the default) against 3 periods: the same rows, bit for bit, up to the
+    """Sudden (0) against 3 periods (the default): the same rows, bit for bit, up to the
     reversal (the peak unchanged); after it the load's ringing about its one-period moving
     average and its upswings fall by more than 3 × (measured 6.4 % → 1.7 % and 19.7 % →
     3.4 % of the peak)."""
     s0, h0 = _run(tmp_path, 0.0)
     s3, h3 = _run(tmp_path, 3.0)
+    assert tpb.PARAMETERS.defaults()["reverse_periods"] == 3.0     # the default is the ramp
     assert s3["peak_force"] == s0["peak_force"]
     iu = int(np.flatnonzero(h0["phase"] > 0)[0])
     assert iu == int(np.flatnonzero(h3["phase"] > 0)[0])

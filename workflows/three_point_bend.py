@@ -70,8 +70,9 @@ DAMPING_RATIO = 0.1
 #: Unloading: the load-point velocity goes from +v to −v over this many flexural periods T1
 #: (LabTest's reverse_steps, in chunk-sized stages). 0: at once, as a test machine does; the
 #: sudden reversal excites the beam (the force–CMOD curve jumps and rings after it), a ramp
-#: over a few periods gives a quasi-static unloading branch (README: measured).
-REVERSE_PERIODS = 0.0
+#: over a few periods gives a quasi-static unloading branch (README: measured). Everything
+#: up to the reversal, the crack measured at it included, is the same bit for bit.
+REVERSE_PERIODS = 3.0
 UNLOAD_AT = 0.5     # unload when the load has fallen to this fraction of the peak
 #: Clusters beside the notch, below its tip, on the lattice meshes (quick: 3 ×): the same on
 #: every mesh of the objectivity study, so that only the clusters where the crack runs change
@@ -239,6 +240,42 @@ def traction_free_length(mesh, sim) -> float | None:
         return None
     c = mesh.points[mesh.triangles].mean(axis=1)
     return tr.open_length(sim.state, (c[:, 1] > A0) & (np.abs(c[:, 0]) < 0.25 * W))
+
+
+def crack_region_size(mesh) -> float:
+    """Cluster size above the notch tip [m]: the side of the equilateral triangle of the mean
+    area of the clusters within 0.1 W of mid-span between the notch tip and mid-height."""
+    p = mesh.points[mesh.triangles]
+    c = p.mean(axis=1)
+    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    sel = (np.abs(c[:, 0]) < 0.1 * W) & (c[:, 1] > A0) & (c[:, 1] < 0.5 * W)
+    return float(np.sqrt(4.0 * area[sel].mean() / np.sqrt(3.0)))
+
+
+def opening_free_length(mesh, sim) -> dict:
+    """The crack above the notch measured by its opening, as a cohesive crack is
+    (:func:`mdemfx.fracture.opening.crack_opening`): on the vertical line from the notch tip,
+    the jump of u_x between points 2 h either side (h: :func:`crack_region_size`, so the
+    points lie outside the clusters a crack a cluster off the line crosses), every h/4; the
+    traction-free length is how far up from the notch tip the opening stays ≥ w_c = h_c f_t/H
+    (the critical opening of the linear softening, ``2 G_f/f_t``), the quantity the cohesive
+    crack's ``traction_free_crack_at_unload`` gives (:func:`cohesive_reference`). It does not
+    depend on which of the clusters along the crack took the opening.
+
+    Returns:
+        ``length`` [m], ``w_c`` [m], ``offset`` [m], ``mouth_opening`` (at the notch tip) [m].
+    """
+    from mdemfx.fracture.opening import crack_opening, traction_free_extent
+
+    h = crack_region_size(mesh)
+    w_c = H_C * F_T / H_SOFT
+    off = 2.0 * h
+    path = np.array([[0.0, A0], [0.0, W - off]])
+    pr = crack_opening(mesh.points, mesh.triangles, np.asarray(sim.displacement), path,
+                       offset=off, spacing=h / 4)
+    return {"length": traction_free_extent(pr["s"], pr["opening"], w_c), "w_c": w_c,
+            "offset": off, "mouth_opening": float(pr["opening"][0])}
 
 
 def band_on_lattice(mesh, sim, h_fine: float) -> dict:
@@ -429,6 +466,7 @@ def beam_test(mesh, failure: bool, v: float, max_time: float, progress: bool, se
         if failure and test.tracker.phase != "loading" and not at_unload:
             at_unload.update(crack_length=crack_length(mesh, s),
                              traction_free_length=traction_free_length(mesh, s),
+                             opening_free=opening_free_length(mesh, s),
                              process_zone=crack_length(mesh, s, 1),
                              load=test.rows["load"][-1], cmod=test.rows["cmod"][-1])
         if series is not None and len(test.rows["time"]) % 10 == 0:
@@ -655,6 +693,8 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
                 "peak_rel_diff_vs_reference": res.peak_load / ref - 1,
                 "crack_length": (r["at_unload"] or {}).get("crack_length"),
                 "traction_free_length": (r["at_unload"] or {}).get("traction_free_length"),
+                "opening_free_length": ((r["at_unload"] or {}).get("opening_free")
+                                        or {}).get("length"),
                 "cmod_per_load_fem": r["cmod_per_load"],
                 "steps": res.steps, "wall_s": res.wall_s}
             if progress:
@@ -666,6 +706,7 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
             ref_at = runs[main_tag]["at_unload"] or {}
             ref_crack = ref_at.get("crack_length")
             ref_free = ref_at.get("traction_free_length")
+            ref_open = (ref_at.get("opening_free") or {}).get("length")
             for u in unstructured.values():
                 u["peak_rel_diff_vs_first_unstructured"] = u["peak_force"] / first - 1
                 # ±1 cluster: the larger of the two meshes' sizes where the crack runs
@@ -682,14 +723,28 @@ def _run(out: str | Path, quick: bool, failure: bool, progress: bool,
                         u["traction_free_length"] - ref_free)
                     u["crack_length_within_one_cluster"] = bool(
                         abs(u["traction_free_length"] - ref_free) <= tol)
+                if u["opening_free_length"] is not None and ref_open is not None:
+                    # The same crack measured by its opening (w ≥ w_c, opening_free_length),
+                    # as the cohesive crack is: blind to which clusters along it took it.
+                    u["opening_free_length_diff_vs_reference"] = (
+                        u["opening_free_length"] - ref_open)
+                    u["opening_free_length_within_one_cluster"] = bool(
+                        abs(u["opening_free_length"] - ref_open) <= tol)
             objectivity["unstructured"] = unstructured
             objectivity["unstructured_peak_max_rel_diff"] = float(max(
                 abs(u["peak_rel_diff_vs_reference"]) for u in unstructured.values()))
         if coh is not None:
             # The independent reference: a cohesive crack on the symmetry line (no band).
             coh["peak_rel_diff_vs_reference_lattice"] = ref / coh["peak_force"] - 1
+            ref_open = ((runs[main_tag]["at_unload"] or {}).get("opening_free") or {}).get("length")
+            if ref_open is not None:
+                coh["reference_opening_free_length_diff"] = (
+                    ref_open - coh["traction_free_crack_at_unload"])
             for u in unstructured.values():
                 u["peak_rel_diff_vs_cohesive"] = u["peak_force"] / coh["peak_force"] - 1
+                if u.get("opening_free_length") is not None:
+                    u["opening_free_length_diff_vs_cohesive"] = (
+                        u["opening_free_length"] - coh["traction_free_crack_at_unload"])
             objectivity["cohesive_reference"] = coh
             if progress:
                 log(f"[three_point_bend] cohesive crack (Petersson, "
