@@ -13,7 +13,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup test demo bench clean-results quick-demo
+.PHONY: setup test demo bench bench-peers clean-results quick-demo
 
 setup: $(STAMP)
 
@@ -44,6 +44,13 @@ quick-demo: setup
 
 bench: setup
 	$(PY) benchmarks/bench_engine.py
+
+# Peer codes side by side, one core each: YADE (Debian's package, installed when missing).
+bench-peers: setup
+	@command -v yade >/dev/null 2>&1 || { echo "installing Debian's yade"; \
+	  $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q yade; }
+	NUMBA_NUM_THREADS=1 PYTHONPATH=. $(PY) benchmarks/peer_yade.py --out results/bench
 
 clean-results:
 	rm -rf results .cache
