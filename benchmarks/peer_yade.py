@@ -15,9 +15,11 @@ in its own usual way:
   dt = 0.5 × the P-wave step (``benchmarks/yade_disc.py``); to 50 % of the peak after it.
 
 Printed: wall and CPU time (stepping only), steps, particles, particle-steps/s, peak load, σ_t, for
-both, and the ratios: to the end of each test, to each one's peak, and to the same relative
+both, and the ratios: to the end of each test, to each one's peak, to the same relative
 closure (YADE's end closure over its peak closure, found on mdemfx's curve: its wall time
-there is the share of its steps). Then the calibration YADE would need and mdemfx does not:
+there is the share of its steps), and to the split (mdemfx: the load's minimum after the
+splitting peak, where its curve turns up as the arcs wedge the halves; YADE: its drop to 50 %
+of the peak), the comparison that asks the same of both. Then the calibration YADE would need and mdemfx does not:
 σ_t from a second YADE run at the bond strength scaled by 7 MPa / σ_t (σ_t is close to linear
 in the bond strength for brittle bonds), and the number of runs a bisection on the bond strength
 from the bracket [0.25, 1] × that estimate takes to bring σ_t within 1 % of 7 MPa, times YADE's
@@ -92,6 +94,9 @@ def run_mdemfx(quick: bool) -> dict:
     row = bz.table_row(res, H)
     h = res.history
     i = bz.splitting_peak(h, len(h["load"]) - 1)
+    # The split's analogue of YADE's drop: the load's minimum after the splitting peak (the
+    # halves wedged by the arcs then carry more again).
+    k = None if i is None else bz.local_minimum(np.asarray(h["load"]), i, len(h["load"]) - 1)
     closure = np.asarray(h["axial_strain"]) * 2 * bz.R
     return {"code": "mdemfx", "particles": int(sim.n_particles), "clusters": int(mesh.n_cells),
             "steps": int(res.steps), "wall_s": float(res.wall_s), "cpu_s": cpu, "dt": float(sim.dt),
@@ -99,6 +104,8 @@ def run_mdemfx(quick: bool) -> dict:
             "sigma_t_Pa": row.get("sigma_t_MPa", float("nan")) * 1e6,
             "steps_to_peak": None if i is None else int(h["step"][i] - h["step"][0]),
             "closure_at_peak": None if i is None else float(closure[i] - closure[0]),
+            "steps_to_post_peak_minimum": None if k is None else int(h["step"][k] - h["step"][0]),
+            "post_peak_minimum_N": None if k is None else float(h["load"][k]),
             "velocity": v, "stopped": res.stopped,
             "curve": {"step": (np.asarray(h["step"]) - h["step"][0]).tolist(),
                       "closure": (closure - closure[0]).tolist(), "load": list(h["load"])}}
@@ -138,6 +145,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-calibration", action="store_true",
                     help="skip the second YADE run (the calibration estimate)")
     ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--reuse-yade", action="store_true",
+                    help="take the YADE runs from --out (peer_yade_run1/2.json) instead of "
+                         "running them again (same particle count required)")
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -149,7 +159,15 @@ def main(argv: list[str] | None = None) -> int:
     R_y = bz.R / 2 if a.quick else bz.R
     n_target = m["particles"] // 4 if a.quick else m["particles"]
     r = radius_for(R_y, n_target)
-    y = run_yade(R_y, r, out / "peer_yade_run1.json")
+    def yade(name: str, bond: float = 7e6) -> dict:
+        f = out / name
+        if a.reuse_yade and f.exists():
+            d = json.loads(f.read_text())
+            if d["spheres"] == hexagonal_count(R_y, r) and d["bond_Pa"] == bond:
+                return d
+        return run_yade(R_y, r, f, bond=bond)
+
+    y = yade("peer_yade_run1.json")
     ratio_n = y["spheres"] / n_target
     f = {
         "mdemfx_particle_steps_per_s": m["particles"] * m["steps"] / m["wall_s"],
@@ -167,8 +185,10 @@ def main(argv: list[str] | None = None) -> int:
     k = (steps_to_relative_closure(m["curve"], m["closure_at_peak"], rel)
          if m["closure_at_peak"] else None)
     wall_same_m = None if k is None else m["wall_s"] * k / m["steps"]
+    kmin = m["steps_to_post_peak_minimum"]
+    wall_min_m = None if not kmin else m["wall_s"] * kmin / m["steps"]
     summary = {
-        "quick": a.quick, "mdemfx": {k_: v for k_, v in m.items() if k_ != "curve"},
+        "quick": a.quick, "mdemfx": m,
         "yade": {k_: v for k_, v in y.items() if k_ != "curve"},
         "particle_count_ratio_yade_over_mdemfx": ratio_n,
         **f,
@@ -180,10 +200,11 @@ def main(argv: list[str] | None = None) -> int:
         "relative_closure_of_yade_end": rel,
         "speedup_wall_to_same_relative_closure": (y["wall_s"] / wall_same_m
                                                   if wall_same_m else None),
+        "speedup_wall_to_split": y["wall_s"] / wall_min_m if wall_min_m else None,
     }
     if not a.no_calibration:
         bond2 = 7e6 * 7e6 / y["sigma_t_Pa"]
-        y2 = run_yade(R_y, r, out / "peer_yade_run2.json", bond=bond2)
+        y2 = yade("peer_yade_run2.json", bond=bond2)
         # bracket [0.25, 1] x the estimate, to 1 % of σ_t = 7 MPa (σ_t ∝ bond: 1 % of bond)
         n_bis = bisection_runs(0.75, 0.01)
         summary["calibration"] = {
@@ -220,7 +241,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"speed-up to the end of each test (wall): {speed_wall:.1f} x; per particle-step "
           f"{speed_pps:.1f} x; to each one's peak {summary['speedup_wall_to_peak'] or float('nan'):.1f} x; "
           f"to the same relative closure ({rel:.2f} x the peak's) "
-          f"{summary['speedup_wall_to_same_relative_closure'] or float('nan'):.1f} x")
+          f"{summary['speedup_wall_to_same_relative_closure'] or float('nan'):.1f} x; to the "
+          f"split (mdemfx: the load's minimum after its splitting peak; YADE: its drop to "
+          f"{0.5:g} of the peak) {summary['speedup_wall_to_split'] or float('nan'):.1f} x")
     if "calibration" in summary:
         c = summary["calibration"]
         print(f"YADE calibration: bond 7 MPa gives sigma_t {c['sigma_t_Pa_first'] / 1e6:.2f} MPa; "
