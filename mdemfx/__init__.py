@@ -23,6 +23,8 @@ Groups of names (see ``__all__``):
 * lab tests: LabTest, LabResult, Gauge, PeakTracker, hybrid_start, failure_columns;
 * fracture: crack_tips, sif_from_forces, ligament_forces, face_traction, Tip, TipSIF and the
   mixed-mode criteria (theta_IC, K_Ie, ... , evaluate_criteria);
+* fluid in cracks (:mod:`mdemfx.fluid`): CrackFluid, crack_fluid, attach_fluid (pressure on
+  the faces through the joints' effective stress), CrackFlow (cubic-law flow along a crack);
 * nodal stresses: nodal_spr, nodal_average;
 * the FEM twin: fem_solve (``mdemfx.fem.solve``), FemSolution, FemMesh, to_dolfinx,
   interaction_integral, and the package :mod:`mdemfx.fem` itself;
@@ -59,6 +61,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "CrackTracking": ("tracking", "CrackTracking"), "TrackedCrack": ("tracking", "TrackedCrack"),
     # discontinuities
     "Crack": ("discontinuities", "Crack"), "Joints": ("discontinuities", "Joints"),
+    # fluid in cracks
+    "CrackFluid": ("fluid", "CrackFluid"), "crack_fluid": ("fluid", "crack_fluid"),
+    "attach_fluid": ("fluid", "attach"), "CrackFlow": ("fluid", "CrackFlow"),
     # lab tests
     "LabTest": ("loading", "LabTest"), "LabResult": ("loading", "LabResult"),
     "Gauge": ("loading", "Gauge"), "PeakTracker": ("loading", "PeakTracker"),

@@ -15,7 +15,9 @@ that depends on its state:
   ``H_j = k_n (n − s μ t) nᵀ`` (not symmetric: the system is solved by LU);
 * open: nothing.
 
-The force on b is ``−F_a``. At an inclined roller node the two unknowns are the
+The force on b is ``−F_a``. With fluid in the cracks (:mod:`mdemfx.fluid`) every fluid joint
+adds the fluid's constant push ``−p L t n`` to its ``g_j`` whatever its state (the faces are
+pushed apart); the states are judged on the effective force, as in the explicit law. At an inclined roller node the two unknowns are the
 (normal, tangential) components of the increment (``Δu = T Δu'``, the system ``Tᵀ K T``), the
 normal one prescribed (back to zero normal displacement from the reference), as in the FEM
 twin (:func:`mdemfx.fem.elasticity.solve`). ``contacts="stick"`` solves once with every joint stuck;
@@ -216,16 +218,23 @@ def solve_static(sim: "Simulation", tol: float, contacts: str, max_iter: int, na
         state[J.mu == 0] = SLIDE
         sign[J.mu == 0] = 1.0
     seen = {(state.tobytes(), sign.tobytes())}
+    # Fluid in the cracks (mdemfx.fluid): a constant push −p L t n on each joint's particle a
+    # (+ on b), whatever the joint's state; the states are judged on the effective force.
+    q_fluid = sim._fluid_force() if sim.fluid is not None else None
     # Force tolerance on contact, on the friction line and on slip reversal: joints that carry
     # no normal force (a crack parallel to the only load) must not chatter between open and
     # stuck on the round-off of the solve (seen: 50 solves at β = 90°, λ = 0 without it).
     eps = 1e-8 * max(float(np.abs(sim.fext_full).max(initial=0.0)),
                      float(np.abs(R0).max(initial=0.0)), float(np.abs(J.fn0).max(initial=0.0)),
                      1e-300)
+    if q_fluid is not None and q_fluid.size:
+        eps = max(eps, 1e-8 * float(np.abs(q_fluid).max()))
     history = {"iteration": [], "n_stick": [], "n_slide": [], "n_open": [], "changed": []}
     checked = False
     for it in range(1, int(max_iter) + 1):
         g, H = _joint_terms(sim, state, sign, un_c)
+        if q_fluid is not None and q_fluid.size:
+            g = g - q_fluid[:, None] * J.normal
         K = _assemble(Kc, sim, H)
         if T is not None:
             K = (T.T @ K @ T).tocsr()

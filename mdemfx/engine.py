@@ -21,6 +21,7 @@ from . import clusters
 from .discontinuities import Joints, build_joints
 from .kernels.forces import (cluster_pass, gather, joint_pass, joint_shear_displacement,
                              strain_energy)
+from .kernels.fluid import fluid_joint_rows
 from .kernels.integrate import run_steps
 from .errors import EngineError, InputError
 from .fields import CallableArray
@@ -91,7 +92,12 @@ class Simulation:
         X0 (n, 2), pos (n, 2), vel (n, 2), mass (n,) [kg]: particles.
         tri (nc, 3), K6 (nc, 6) [N/m], f (nc, 3) [N]: clusters and their contact forces.
         dt: stable time step [s]; time [s]; step.
+        fluid: the :class:`~mdemfx.fluid.CrackFluid` in the cracks, or None (set by
+            :func:`mdemfx.fluid.attach`; an instance attribute only then, so a simulation
+            without fluid has the state, and the restart files, of before).
     """
+
+    fluid = None
 
     def __init__(self, model: Model, *, small_strain: bool = False, safety: float = 0.9) -> None:
         if not (0.0 < safety < 1.0):
@@ -298,6 +304,15 @@ class Simulation:
             J = self.joints
             joint_pass(self.pos, self.vel, self.X0, J.a, J.b, J.normal, J.kn, J.ks, J.mu, J.fn0,
                        J.fn, J.fs, J.slip, J.state, 0.0, self.fc, 3 * self.n_clusters)
+            if self.fluid is not None:
+                fluid_joint_rows(J.normal, self._fluid_force(), self.fc, 3 * self.n_clusters)
+
+    def _fluid_force(self) -> np.ndarray:
+        """(nj,) the fluid's normal force on each joint's faces [N] (``p L t``, MDEM.md §12),
+        or an empty array without fluid (the kernels then skip the fluid pass)."""
+        if self.fluid is None or not self.joints.n:
+            return np.zeros(0)
+        return self.fluid.joint_force(self.joints.n)
 
     def set_state(self, displacement: np.ndarray, stress: np.ndarray | None = None,
                   velocity: np.ndarray | None = None, load_factor: float = 1.0) -> None:
@@ -417,6 +432,10 @@ class Simulation:
         mask = self._constrained_mask()
         R, unb = self._split(F)
         applied = np.where(mask, -F, self.external_forces(lam))
+        if self.fluid is not None:
+            # The fluid's push on the crack faces is applied load too (it sits in the joint
+            # rows of fc, self-equilibrated: it has no reactions).
+            applied = applied + np.where(mask, 0.0, self.fluid.nodal_forces(self))
         if self._roller_nodes.size:
             # On a roller: the support's normal force and the load's tangential part.
             i, nrm = self._roller_nodes, self._roller_normals
@@ -455,7 +474,8 @@ class Simulation:
                          self.csr_ptr, self.csr_idx, self.aux, self.aux_fext, self.bc_mode,
                          self.bc_value, self.bc_ramp, self.fres, float(load_ramp), bool(static),
                          float(static_factor), float(damping.local), float(c_visc), bool(track), self.work, self.bad,
-                         self._flag, *self._joint_args(), *self._joint_from_args(static))
+                         self._flag, *self._joint_args(), *self._joint_from_args(static),
+                         self._fluid_force())
         self._after_steps(done, nsteps, dt)
 
     def _joint_from_args(self, static: bool) -> tuple:

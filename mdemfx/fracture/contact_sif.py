@@ -331,6 +331,10 @@ def _unpack_forces(forces, joints, thickness):
         sim = forces
         if joints is None:
             joints = sim.joints
+            if getattr(sim, "fluid", None) is not None:
+                # Fluid in the crack (mdemfx.fluid): the faces carry the total force, the
+                # joints' effective one minus the fluid's push.
+                joints = sim.fluid.total_joints(joints)
         if thickness is None:
             thickness = float(sim.model.thickness)
         forces = sim.fc

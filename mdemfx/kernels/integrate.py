@@ -20,6 +20,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .fluid import fluid_joint_rows
 from .forces import cluster_pass, gather_one, joint_pass, joint_pass_from
 from .laws import central_difference_velocity, local_damping_force, ramp
 
@@ -150,7 +151,8 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
               flag: np.ndarray, ja: np.ndarray, jb: np.ndarray, jn: np.ndarray,
               jkn: np.ndarray, jks: np.ndarray, jmu: np.ndarray, jfn0: np.ndarray,
               jfn: np.ndarray, jfs: np.ndarray, jslip: np.ndarray, jstate: np.ndarray,
-              jfrom: bool, jus0: np.ndarray, jfs0: np.ndarray, jslip0: np.ndarray) -> int:
+              jfrom: bool, jus0: np.ndarray, jfs0: np.ndarray, jslip0: np.ndarray,
+              jfp: np.ndarray) -> int:
     """Run ``nsteps`` steps of the cycle (particle pass, then cluster pass).
 
     Args:
@@ -163,6 +165,9 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
         ja..jstate: the failed (joint) contacts, see :func:`.forces.joint_pass`.
         jfrom: a static load step: the joints' shear law from the step's start state
             ``jus0``, ``jfs0``, ``jslip0`` (:func:`.forces.joint_pass_from`); else incremental.
+        jfp: (nj,) the fluid's normal force on each joint's faces [N]
+            (:func:`.fluid.fluid_joint_rows`, after the joint pass: the rows carry the total
+            force, effective − p L t); empty: no fluid, the pass is not run.
         Others: see :func:`particle_pass` and :func:`.forces.cluster_pass`.
 
     Returns:
@@ -183,6 +188,8 @@ def run_steps(nsteps: int, step0: int, t0: float, dt: float, pos: np.ndarray, ve
             else:
                 joint_pass(pos, vel, X0, ja, jb, jn, jkn, jks, jmu, jfn0, jfn, jfs, jslip,
                            jstate, dt, fc, 3 * tri.shape[0])
+            if jfp.shape[0] > 0:
+                fluid_joint_rows(jn, jfp, fc, 3 * tri.shape[0])
         if flag[0] != 0:
             return s + 1
     return nsteps
