@@ -64,7 +64,8 @@ def test_nodes_and_face_lengths(slit_mesh):
 def test_fluid_equals_face_pressure(slit_mesh):
     """The fluid path (joints' total force = effective − p L t) loads the faces exactly as the
     consistent nodal forces of a pressure condition on both faces: same static state to the
-    solver's round-off; the joints are all open (effective force zero)."""
+    solver's round-off (identical bits on this mesh, measured); the joints are all open
+    (effective force zero)."""
     sim, f = pressurised(slit_mesh, small_strain=True)
     res = sim.solve_linear(1e-10)
     assert res.converged
@@ -115,12 +116,12 @@ def test_closed_crack_effective_stress(slit_mesh):
     dry_tot = -dry.joints.fn[f.joint] / area
     # The total traction on the faces is the dry one (the plate's stress does not see a fluid
     # in a closed crack, up to the joints' penalty compliance), the effective one σ − p.
-    assert np.allclose(tot[mid], dry_tot[mid], rtol=1e-2)
-    assert np.allclose(eff[mid], dry_tot[mid] - 0.5e6, rtol=1e-2)
+    assert np.allclose(tot[mid], dry_tot[mid], rtol=2e-3)          # 2.6e-4 measured
+    assert np.allclose(eff[mid], dry_tot[mid] - 0.5e6, rtol=2e-3)  # 3.5e-4 measured
     tip = crack_tips(slit_mesh, "crack_plus", ("crack_plus", "crack_minus"))[0]
     k = sif_from_forces(slit_mesh, sim, tip, fit_range=(0.2 * A, 0.8 * A))
     k_dry = sif_from_forces(slit_mesh, dry, tip, fit_range=(0.2 * A, 0.8 * A))
-    assert k.face_traction[1] == pytest.approx(k_dry.face_traction[1], rel=1e-2)
+    assert k.face_traction[1] == pytest.approx(k_dry.face_traction[1], rel=2e-3)
 
 
 @pytest.mark.parametrize("stage", ["run", "relax", "solve_linear"])
