@@ -46,10 +46,17 @@ bench: setup
 	$(PY) benchmarks/bench_engine.py
 
 # Peer codes side by side, one core each: YADE (Debian's package, installed when missing).
+# Installing yade pulls in OpenBLAS, whose alternatives then replace the reference BLAS/LAPACK
+# every other program here loads (measured: the FEM twin's results change in the last bits, and
+# tests that compare with stored numbers fail); the alternatives are set back afterwards.
+BLAS_ALTS := libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu
 bench-peers: setup
 	@command -v yade >/dev/null 2>&1 || { echo "installing Debian's yade"; \
+	  saved=$$(for a in $(BLAS_ALTS); do update-alternatives --query $$a 2>/dev/null | \
+	           awk -v a=$$a '/^Value:/{print a "=" $$2}'; done); \
 	  $(SUDO) apt-get update -q && \
-	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q yade; }
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q yade && \
+	  for kv in $$saved; do $(SUDO) update-alternatives --set $${kv%%=*} $${kv#*=}; done; }
 	NUMBA_NUM_THREADS=1 PYTHONPATH=. $(PY) benchmarks/peer_yade.py --out results/bench
 
 clean-results:

@@ -160,3 +160,30 @@ def test_explicit_load_steps_match_the_direct_solve(make_mesh, load_steps):
         assert abs(ke.K_II - kd.K_II) < 1e-4 * K0 and abs(ke.K_I - kd.K_I) < 1e-4 * K0
     # Dynamic stages keep the incremental law: the reference is gone after the stage.
     assert sim._joint_ref is None
+
+
+@pytest.mark.parametrize("load_steps", [1, 3])
+def test_fracture_simulation_load_steps_match_the_direct_solve(make_mesh, load_steps):
+    """The same closed frictional crack in a FractureSimulation whose clusters cannot fail
+    (f_t far above the stresses): relax(load_steps=...) takes the slit joints' shear law from
+    each load step's converged start, as Simulation.relax and the direct solve do, so it ends
+    in the direct solve's state (before: the incremental law, the joints stuck below the
+    friction line)."""
+    from mdemfx.failure import FractureSimulation, Strength
+
+    direct = small_closed(make_mesh)
+    assert direct.solve_linear(1e-9).converged
+    s0 = small_closed(make_mesh)
+    sim = FractureSimulation(s0.model, Strength(f_t=1e12, H=1e9), small_strain=True)
+    res = sim.relax(1e-9, load_steps=load_steps, max_steps=200_000)
+    assert res.converged and not np.any(sim.state)
+    J = sim.joints
+    assert np.all(J.state == JOINT_SLIDING)
+    assert np.allclose(np.abs(J.fs), 0.6 * np.abs(J.fn), rtol=1e-9, atol=0.0)
+    u = direct.displacement()
+    assert np.abs(sim.displacement() - u).max() < 1e-6 * np.abs(u).max()
+    mesh = sim.model.mesh
+    for tip in crack_tips(mesh, "crack_plus", FACES):
+        ke, kd = sif_from_forces(mesh, sim, tip), sif_from_forces(mesh, direct, tip)
+        assert abs(ke.K_II - kd.K_II) < 1e-4 * K0 and abs(ke.K_I - kd.K_I) < 1e-4 * K0
+    assert sim._joint_ref is None
