@@ -316,7 +316,8 @@ class FractureSimulation(Simulation):
             self.aux_fext, self.bc_mode, self.bc_value, self.bc_ramp, self.fres,
             float(load_ramp), bool(static), float(static_factor), float(damping.local),
             float(c_visc), bool(track), self.work, self.bad, self._flag, *self._joint_args(),
-            *self._fail_args(), self.tracking.enabled, self.tracking.kernel_args())
+            *self._joint_from_args(static), *self._fail_args(), self.tracking.enabled,
+            self.tracking.kernel_args())
         self._after_steps(done, nsteps, dt)
 
     def _failed_slots(self):

@@ -174,7 +174,7 @@ def test_fracture_simulation_load_steps_match_the_direct_solve(make_mesh, load_s
     direct = small_closed(make_mesh)
     assert direct.solve_linear(1e-9).converged
     s0 = small_closed(make_mesh)
-    sim = FractureSimulation(s0.model, Strength(f_t=1e12, H=1e9), small_strain=True)
+    sim = FractureSimulation(s0.model, Strength(f_t=1e12, H=1e9, h_c=1.0), small_strain=True)
     res = sim.relax(1e-9, load_steps=load_steps, max_steps=200_000)
     assert res.converged and not np.any(sim.state)
     J = sim.joints

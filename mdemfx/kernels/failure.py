@@ -51,7 +51,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .forces import _stretch_increment, joint_pass
+from .forces import _stretch_increment, joint_pass, joint_pass_from
 from .integrate import particle_pass, step_factors
 from .laws import elastic_cluster_increment, smooth_joint
 from .strength import (NPAR, P_BETA, P_C, P_COSPHI, P_FT, P_FTLO, P_GAMMAC, P_H,  # noqa: F401
@@ -612,7 +612,8 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
                       bad: np.ndarray, flag: np.ndarray, ja: np.ndarray, jb: np.ndarray,
                       jn: np.ndarray, jkn_: np.ndarray, jks_: np.ndarray, jmu: np.ndarray,
                       jfn0_: np.ndarray, jfn_: np.ndarray, jfs_: np.ndarray,
-                      jslip_: np.ndarray, jstate_: np.ndarray,
+                      jslip_: np.ndarray, jstate_: np.ndarray, jfrom: bool,
+                      jus0: np.ndarray, jfs0: np.ndarray, jslip0: np.ndarray,
                       M9: np.ndarray, At: np.ndarray, S6: np.ndarray, sp: np.ndarray,
                       state: np.ndarray, mode: np.ndarray, tflag: np.ndarray, cn: np.ndarray,
                       cft: np.ndarray, cHe: np.ndarray, che: np.ndarray, kap: np.ndarray,
@@ -624,8 +625,11 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
     """:func:`.integrate.run_steps` with :func:`failure_cluster_pass` as the cluster pass.
 
     The first arguments up to ``jstate_`` are those of ``run_steps`` (the ``_`` arrays are the
-    pre-existing joints); then the failure state of :func:`failure_cluster_pass`; ``tr`` the
-    tracking arrays in the order of :func:`tracking_step` (read only when ``tracking``).
+    pre-existing joints); ``jfrom``, ``jus0``, ``jfs0``, ``jslip0``: a static load step, the
+    pre-existing joints' shear law from the step's start (:func:`.forces.joint_pass_from`, as
+    ``run_steps``); then the failure state of :func:`failure_cluster_pass`; ``tr`` the
+    tracking arrays in the order of :func:`tracking_step` (read only when ``tracking``). The
+    failed contacts of discrete clusters keep the incremental law.
     """
     for s in range(nsteps):
         t_next = t0 + (s + 1) * dt
@@ -641,8 +645,12 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
             tracking_step(tr, sp, S6, state, mode, tflag, cn, cft, cHe, che, fail_step,
                           fail_time, step0 + s + 1, t_next, f, M9, At)
         if ja.shape[0] > 0:
-            joint_pass(pos, vel, X0, ja, jb, jn, jkn_, jks_, jmu, jfn0_, jfn_, jfs_, jslip_,
-                       jstate_, dt, fc, 3 * tri.shape[0])
+            if jfrom:
+                joint_pass_from(pos, X0, ja, jb, jn, jkn_, jks_, jmu, jfn0_, jus0, jfs0,
+                                jslip0, jfn_, jfs_, jslip_, jstate_, fc, 3 * tri.shape[0])
+            else:
+                joint_pass(pos, vel, X0, ja, jb, jn, jkn_, jks_, jmu, jfn0_, jfn_, jfs_,
+                           jslip_, jstate_, dt, fc, 3 * tri.shape[0])
         if flag[0] != 0:
             return s + 1
     return nsteps
