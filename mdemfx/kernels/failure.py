@@ -85,6 +85,16 @@ def principal(sxx: float, syy: float, sxy: float) -> tuple[float, float, float, 
 
 
 @nb.njit(inline="always", cache=True, error_model="numpy")
+def principal_values(sxx: float, syy: float, sxy: float) -> tuple[float, float]:
+    """(σ₁, σ₂) of :func:`principal` without the direction: the same operations, so the same
+    bits (the elastic screen decides on them exactly as the return mapping would)."""
+    p = 0.5 * (sxx + syy)
+    q = 0.5 * (sxx - syy)
+    r = math.sqrt(q * q + sxy * sxy)
+    return p + r, p - r
+
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
 def mohr_coulomb(s1: float, s2: float, c: float, sinphi: float, cosphi: float) -> float:
     """Mohr–Coulomb function ``(σ₁ − σ₂)/2 + (σ₁ + σ₂)/2 sin φ − c cos φ`` [Pa], tension
     positive, σ₁ ≥ σ₂ (> 0: beyond the strength)."""
@@ -254,11 +264,13 @@ def _return_mapping(c: int, X0: np.ndarray, tri: np.ndarray, K6: np.ndarray, M9:
         # hardens and spreads). Iterated: exact in one pass for an isotropic C (C n⊗n is
         # coaxial with n⊗n), a few passes for an anisotropic one.
         for _it in range(4):
-            s1, s2, nx, ny = principal(sxx, syy, sxy)
+            # σ₁ first; its direction (atan2, cos, sin) only for a return.
+            s1, s2 = principal_values(sxx, syy, sxy)
             k = kap[c, 0]
             ft_k = softening_strength(cft[c], cHe[c], k)
             if s1 <= ft_k * (1.0 + 1e-12) + 1e-12 * cft[c]:
                 break
+            s1, s2, nx, ny = principal(sxx, syy, sxy)
             cn[c, 0] = nx
             cn[c, 1] = ny
             m0 = nx * nx
@@ -457,6 +469,152 @@ def _joint(c: int, e: int, pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri
     return fn * jx - fs * jy, fn * jy + fs * jx
 
 
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def elastic_quiet(c: int, M9: np.ndarray, At: np.ndarray, sp: np.ndarray, f0: float,
+                  f1: float, f2: float, tracking: bool, trk: np.ndarray,
+                  release: float) -> bool:
+    """Whether :func:`_return_mapping` would leave the trial forces of an elastic cluster
+    unchanged and write nothing (no onset, no tracking candidate, no shear return): then the
+    cluster takes the elastic path.
+
+    The same decisions on the same bits as the return mapping, from σ₁ and σ₂ alone (one
+    square root, no principal direction): ``σ₁ < f_t_lo`` (``sp[c, P_FTLO]``, the lower bound
+    of the guarded tensile strength) and, with a cohesion, Mohr–Coulomb ``F_s ≤ 0``; with
+    tracking, a cluster past ``f_t_lo`` that may not crack (held below ``release`` × its
+    strength) writes no candidate and skips Mohr–Coulomb, so it is quiet too. A NaN stress
+    counts as quiet: the return mapping does nothing with it either.
+    """
+    sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
+    s1, s2 = principal_values(sxx, syy, sxy)
+    ftlo = sp[c, P_FTLO]
+    if s1 >= ftlo:
+        if not tracking:
+            return False
+        t = trk[c]
+        return not (t == TR_FREE or t == TR_TIP or (t == TR_HELD and s1 >= release * ftlo))
+    coh = sp[c, P_C]
+    if coh < 1e300:
+        if mohr_coulomb(s1, s2, coh, sp[c, P_SINPHI], sp[c, P_COSPHI]) > 0.0:
+            return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _cluster_failure(c: int, pos: np.ndarray, X0: np.ndarray, vel: np.ndarray,
+                     tri: np.ndarray, K6: np.ndarray, f: np.ndarray, dt: float, fc: np.ndarray,
+                     bad: np.ndarray, step: int, t_now: float, flag: np.ndarray,
+                     M9: np.ndarray, At: np.ndarray, S6: np.ndarray, sp: np.ndarray,
+                     state: np.ndarray, mode: np.ndarray, tflag: np.ndarray, cn: np.ndarray,
+                     cft: np.ndarray, cHe: np.ndarray, che: np.ndarray, kap: np.ndarray,
+                     diss: np.ndarray, fail_step: np.ndarray, fail_time: np.ndarray,
+                     disc_step: np.ndarray, disc_time: np.ndarray, intact: np.ndarray,
+                     jkn: np.ndarray, jks: np.ndarray, jfn0: np.ndarray, jfn: np.ndarray,
+                     jfs: np.ndarray, ju0: np.ndarray, jsgn: np.ndarray, jslip: np.ndarray,
+                     jstate: np.ndarray, tracking: bool, trk: np.ndarray, cand: np.ndarray,
+                     tdir: np.ndarray, tgrad: np.ndarray, trflag: np.ndarray, release: float,
+                     f0: float, f1: float, f2: float, n0x: float, n0y: float, n1x: float,
+                     n1y: float, n2x: float, n2y: float) -> None:
+    """Cluster c of :func:`failure_cluster_pass` past the elastic screen: its strength check
+    and return mapping (:func:`_return_mapping`), the discrete transition, the failed
+    contacts, and its rows of ``f`` and ``fc``. ``f0..f2``: the trial forces ``f + K̄ du``
+    [N]; ``n0x..n2y``: the unit branch directions of its contacts (force directions).
+
+    Kept out of line (it is called for the few clusters that are softening, discrete or
+    beyond the screen) so that the elastic majority runs a loop as short as the elastic
+    kernel's."""
+    st = state[c]
+    if st == ELASTIC or st == SOFTENING:
+        f0, f1, f2 = _return_mapping(c, X0, tri, K6, M9, At, S6, sp, f0, f1, f2, state,
+                                     mode, tflag, cn, cft, cHe, che, kap, diss, fail_step,
+                                     fail_time, step, t_now, tracking, trk, cand, tgrad,
+                                     trflag, release, f[c, 0], f[c, 1], f[c, 2])
+    elif st == DISCRETE:
+        ie = intact[c]
+        if ie == 0:
+            f0, w = intact_contact(f0, jfn0[c, 0], K6[c, 0])
+        elif ie == 1:
+            f1, w = intact_contact(f1, jfn0[c, 1], K6[c, 1])
+        else:
+            f2, w = intact_contact(f2, jfn0[c, 2], K6[c, 2])
+        diss[c, 2] += w
+    f[c, 0] = f0
+    f[c, 1] = f1
+    f[c, 2] = f2
+    dnx = (n0x, n1x, n2x)
+    dny = (n0y, n1y, n2y)
+    if state[c] == SOFTENING:
+        crack_n = False
+        px = 0.0
+        py = 0.0
+        if tflag[c] == 1 and kap[c, 0] >= cft[c] / cHe[c] * (1.0 - 1e-12):
+            crack_n = True
+            px = cn[c, 0]
+            py = cn[c, 1]
+            if tracking and trk[c] == TR_CRACKED:
+                # The crack plane is the tracked crack's direction in the cluster (σ₁ at
+                # its onset), not its segment: the quarter-edge offset of the ends can turn
+                # a segment far off it (65° measured in a Brazilian disc, whose joints then
+                # locked by friction under the jaws' compression).
+                px = -tdir[c, 1]
+                py = tdir[c, 0]
+        elif kap[c, 1] >= sp[c, P_GAMMAC]:
+            # Shear crack plane: normal at 45° + φ/2 from the major compressive direction
+            # n2; of the two conjugate planes, the one best aligned with a contact.
+            sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
+            s1, s2, nx, ny = principal(sxx, syy, sxy)
+            th = 0.25 * math.pi + 0.5 * math.asin(sp[c, P_SINPHI])
+            best = -1.0
+            for sg in (-1.0, 1.0):
+                qx = math.cos(th) * (-ny) + sg * math.sin(th) * nx
+                qy = math.cos(th) * nx + sg * math.sin(th) * ny
+                for e in range(3):
+                    a = tri[c, e]
+                    b = tri[c, (e + 1) % 3]
+                    dx = X0[b, 0] - X0[a, 0]
+                    dy = X0[b, 1] - X0[a, 1]
+                    v = abs(-dx * qy + dy * qx) / math.sqrt(dx * dx + dy * dy)
+                    if v > best:
+                        best = v
+                        px = qx
+                        py = qy
+            crack_n = True
+        if crack_n:
+            _to_discrete(c, pos, X0, tri, K6, sp, f, px, py, cn, intact, jkn, jks, jfn0,
+                         jfn, jfs, ju0, jsgn, diss, dnx, dny)
+            state[c] = DISCRETE
+            disc_step[c] = step
+            disc_time[c] = t_now
+    # Force vector of each contact on its particle a (b gets the opposite).
+    F0x = f[c, 0] * n0x
+    F0y = f[c, 0] * n0y
+    F1x = f[c, 1] * n1x
+    F1y = f[c, 1] * n1y
+    F2x = f[c, 2] * n2x
+    F2y = f[c, 2] * n2y
+    if state[c] == DISCRETE:
+        ie = intact[c]
+        if ie != 0:
+            F0x, F0y = _joint(c, 0, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
+                              jfs, ju0, jsgn, jslip, jstate, diss)
+        if ie != 1:
+            F1x, F1y = _joint(c, 1, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
+                              jfs, ju0, jsgn, jslip, jstate, diss)
+        if ie != 2:
+            F2x, F2y = _joint(c, 2, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
+                              jfs, ju0, jsgn, jslip, jstate, diss)
+    if not (abs(f[c, 0]) + abs(f[c, 1]) + abs(f[c, 2]) < 1e300):
+        if bad[c] < 0:
+            bad[c] = step
+        flag[0] = 1
+    r = 3 * c
+    fc[r, 0] = F0x - F2x
+    fc[r, 1] = F0y - F2y
+    fc[r + 1, 0] = F1x - F0x
+    fc[r + 1, 1] = F1y - F0y
+    fc[r + 2, 0] = F2x - F1x
+    fc[r + 2, 1] = F2y - F1y
+
+
 @nb.njit(parallel=True, cache=True, error_model="numpy")
 def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: np.ndarray,
                          K6: np.ndarray, f: np.ndarray, dt: float, fc: np.ndarray,
@@ -473,6 +631,12 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
                          cand: np.ndarray, tdir: np.ndarray, tgrad: np.ndarray,
                          trflag: np.ndarray, release: float) -> None:
     """The cluster pass of :func:`.forces.cluster_pass` with failure (see the module).
+
+    A cluster that cannot fail (NEVER), or an elastic one whose trial forces pass
+    :func:`elastic_quiet` (inside every criterion: the return mapping would change nothing),
+    takes the elastic path, the operations of :func:`.forces.cluster_pass`; the others
+    (softening, discrete, or elastic at its strength) go through :func:`_cluster_failure`.
+    Either way the results are those of the full law, bit for bit.
 
     Args:
         pos, X0, vel: (n, 2) current and reference positions [m], velocities [m/s].
@@ -508,97 +672,31 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
         f0 = f[c, 0] + d0
         f1 = f[c, 1] + d1
         f2 = f[c, 2] + d2
-        st = state[c]
-        if st == ELASTIC or st == SOFTENING:
-            f0, f1, f2 = _return_mapping(c, X0, tri, K6, M9, At, S6, sp, f0, f1, f2, state,
-                                         mode, tflag, cn, cft, cHe, che, kap, diss, fail_step,
-                                         fail_time, step, t_now, tracking, trk, cand, tgrad,
-                                         trflag, release, f[c, 0], f[c, 1], f[c, 2])
-        elif st == DISCRETE:
-            ie = intact[c]
-            if ie == 0:
-                f0, w = intact_contact(f0, jfn0[c, 0], K6[c, 0])
-            elif ie == 1:
-                f1, w = intact_contact(f1, jfn0[c, 1], K6[c, 1])
-            else:
-                f2, w = intact_contact(f2, jfn0[c, 2], K6[c, 2])
-            diss[c, 2] += w
-        f[c, 0] = f0
-        f[c, 1] = f1
-        f[c, 2] = f2
-        dnx = (n0x, n1x, n2x)
-        dny = (n0y, n1y, n2y)
-        if state[c] == SOFTENING:
-            crack_n = False
-            px = 0.0
-            py = 0.0
-            if tflag[c] == 1 and kap[c, 0] >= cft[c] / cHe[c] * (1.0 - 1e-12):
-                crack_n = True
-                px = cn[c, 0]
-                py = cn[c, 1]
-                if tracking and trk[c] == TR_CRACKED:
-                    # The crack plane is the tracked crack's direction in the cluster (σ₁ at
-                    # its onset), not its segment: the quarter-edge offset of the ends can turn
-                    # a segment far off it (65° measured in a Brazilian disc, whose joints then
-                    # locked by friction under the jaws' compression).
-                    px = -tdir[c, 1]
-                    py = tdir[c, 0]
-            elif kap[c, 1] >= sp[c, P_GAMMAC]:
-                # Shear crack plane: normal at 45° + φ/2 from the major compressive direction
-                # n2; of the two conjugate planes, the one best aligned with a contact.
-                sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
-                s1, s2, nx, ny = principal(sxx, syy, sxy)
-                th = 0.25 * math.pi + 0.5 * math.asin(sp[c, P_SINPHI])
-                best = -1.0
-                for sg in (-1.0, 1.0):
-                    qx = math.cos(th) * (-ny) + sg * math.sin(th) * nx
-                    qy = math.cos(th) * nx + sg * math.sin(th) * ny
-                    for e in range(3):
-                        a = tri[c, e]
-                        b = tri[c, (e + 1) % 3]
-                        dx = X0[b, 0] - X0[a, 0]
-                        dy = X0[b, 1] - X0[a, 1]
-                        v = abs(-dx * qy + dy * qx) / math.sqrt(dx * dx + dy * dy)
-                        if v > best:
-                            best = v
-                            px = qx
-                            py = qy
-                crack_n = True
-            if crack_n:
-                _to_discrete(c, pos, X0, tri, K6, sp, f, px, py, cn, intact, jkn, jks, jfn0,
-                             jfn, jfs, ju0, jsgn, diss, dnx, dny)
-                state[c] = DISCRETE
-                disc_step[c] = step
-                disc_time[c] = t_now
-        # Force vector of each contact on its particle a (b gets the opposite).
-        F0x = f[c, 0] * n0x
-        F0y = f[c, 0] * n0y
-        F1x = f[c, 1] * n1x
-        F1y = f[c, 1] * n1y
-        F2x = f[c, 2] * n2x
-        F2y = f[c, 2] * n2y
-        if state[c] == DISCRETE:
-            ie = intact[c]
-            if ie != 0:
-                F0x, F0y = _joint(c, 0, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
-                                  jfs, ju0, jsgn, jslip, jstate, diss)
-            if ie != 1:
-                F1x, F1y = _joint(c, 1, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
-                                  jfs, ju0, jsgn, jslip, jstate, diss)
-            if ie != 2:
-                F2x, F2y = _joint(c, 2, pos, X0, vel, tri, dt, sp, cn, jkn, jks, jfn0, jfn,
-                                  jfs, ju0, jsgn, jslip, jstate, diss)
-        if not (abs(f[c, 0]) + abs(f[c, 1]) + abs(f[c, 2]) < 1e300):
-            if bad[c] < 0:
-                bad[c] = step
-            flag[0] = 1
-        r = 3 * c
-        fc[r, 0] = F0x - F2x
-        fc[r, 1] = F0y - F2y
-        fc[r + 1, 0] = F1x - F0x
-        fc[r + 1, 1] = F1y - F0y
-        fc[r + 2, 0] = F2x - F1x
-        fc[r + 2, 1] = F2y - F1y
+        if state[c] == NEVER or (state[c] == ELASTIC
+                                 and elastic_quiet(c, M9, At, sp, f0, f1, f2, tracking, trk,
+                                                   release)):
+            # The elastic path, the operations of .forces.cluster_pass.
+            f[c, 0] = f0
+            f[c, 1] = f1
+            f[c, 2] = f2
+            if not (abs(f0) + abs(f1) + abs(f2) < 1e300):
+                if bad[c] < 0:
+                    bad[c] = step
+                flag[0] = 1
+            r = 3 * c
+            fc[r, 0] = f0 * n0x - f2 * n2x
+            fc[r, 1] = f0 * n0y - f2 * n2y
+            fc[r + 1, 0] = f1 * n1x - f0 * n0x
+            fc[r + 1, 1] = f1 * n1y - f0 * n0y
+            fc[r + 2, 0] = f2 * n2x - f1 * n1x
+            fc[r + 2, 1] = f2 * n2y - f1 * n1y
+        else:
+            _cluster_failure(c, pos, X0, vel, tri, K6, f, dt, fc, bad, step, t_now, flag, M9,
+                             At, S6, sp, state, mode, tflag, cn, cft, cHe, che, kap, diss,
+                             fail_step, fail_time, disc_step, disc_time, intact, jkn, jks,
+                             jfn0, jfn, jfs, ju0, jsgn, jslip, jstate, tracking, trk, cand,
+                             tdir, tgrad, trflag, release, f0, f1, f2, n0x, n0y, n1x, n1y,
+                             n2x, n2y)
 
 
 @nb.njit(cache=True, error_model="numpy")

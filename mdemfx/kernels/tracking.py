@@ -319,22 +319,25 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
         The number of clusters that started softening.
     """
     nc = tri.shape[0]
+    # The candidates in index order, in one pass over cand.
+    ids = np.empty(nc, np.int64)
     ncand = 0
     for c in range(nc):
         if cand[c, 0] >= 0.0:
+            ids[ncand] = c
             ncand += 1
     if ncand == 0:
         return 0
-    ids = np.empty(ncand, np.int64)
     key = np.empty(ncand)
-    k = 0
-    for c in range(nc):
-        if cand[c, 0] >= 0.0:
-            ids[k] = c
-            key[k] = -cand[c, 0]
-            k += 1
+    for k in range(ncand):
+        key[k] = -cand[ids[k], 0]
     # Most overstressed first; ties by cluster index (stable sort).
     perm = np.argsort(key, kind="mergesort")
+    # The cracked clusters (a free candidate is held if it lies near one of them), listed on
+    # the first free candidate and kept up to date as clusters crack in this pass: the same
+    # answer as a scan of all clusters, in the time of a scan of the crack.
+    cracked = np.empty(0, np.int64)
+    ncracked = -1
     started = 0
     for q in range(ncand):
         c = ids[perm[q]]
@@ -364,8 +367,16 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
             # the two clusters' sizes: on a graded mesh the small clusters beside a coarse
             # crack are held as far out as the crack's own clusters would be.
             near = False
-            for kk in range(nc if trk[c] == FREE else 0):
-                if trk[kk] == CRACKED:
+            if trk[c] == FREE:
+                if ncracked < 0:
+                    cracked = np.empty(nc, np.int64)
+                    ncracked = 0
+                    for kk in range(nc):
+                        if trk[kk] == CRACKED:
+                            cracked[ncracked] = kk
+                            ncracked += 1
+                for j in range(ncracked):
+                    kk = cracked[j]
                     r = exclusion * max(size[c], size[kk])
                     if _seg_distance(gx, gy, seg[kk, 0], seg[kk, 1], seg[kk, 2],
                                      seg[kk, 3]) < r:
@@ -425,6 +436,9 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
             cid[c] = ctr[0]
             ctr[0] += 1
         trk[c] = CRACKED
+        if ncracked >= 0:
+            cracked[ncracked] = c
+            ncracked += 1
         order[c] = ctr[1]
         ctr[1] += 1
         seg[c, 0] = x0
@@ -442,6 +456,7 @@ def track_pass(cand: np.ndarray, X0: np.ndarray, tri: np.ndarray, area: np.ndarr
         else:
             end_kind[c, 0] = END_ENTRY
         _continue(c, 1, bx, by, eb, tx, ty, state, trk, entry, cid, end_kind, end_next, nbr)
-    for c in range(nc):
-        cand[c, 0] = -1.0
+    # Reset the candidates (every other row already holds −1).
+    for k in range(ncand):
+        cand[ids[k], 0] = -1.0
     return started
