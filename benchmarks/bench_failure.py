@@ -216,9 +216,10 @@ def main(argv=None) -> dict:
     p.add_argument("--intact-steps", type=int, default=None,
                    help="steps of the intact chunk (default 2000, quick 1000)")
     p.add_argument("--segment", type=int, default=2000, help="steps per cracking segment")
-    p.add_argument("--drop", type=float, default=0.1,
+    p.add_argument("--drop", type=float, default=0.05,
                    help="the cracking phase ends at (1 - drop) x the peak after it")
-    p.add_argument("--max-steps", type=int, default=200_000)
+    p.add_argument("--max-steps", type=int, default=60_000,
+                   help="at most this many steps to the first softening and while cracking")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--out", default=str(ROOT / "results" / "bench_failure.json"))
     a = p.parse_args(argv)

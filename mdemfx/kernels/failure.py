@@ -469,34 +469,71 @@ def _joint(c: int, e: int, pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri
     return fn * jx - fs * jy, fn * jy + fs * jx
 
 
-@nb.njit(inline="always", cache=True, error_model="numpy")
-def elastic_quiet(c: int, M9: np.ndarray, At: np.ndarray, sp: np.ndarray, f0: float,
-                  f1: float, f2: float, tracking: bool, trk: np.ndarray,
-                  release: float) -> bool:
-    """Whether :func:`_return_mapping` would leave the trial forces of an elastic cluster
-    unchanged and write nothing (no onset, no tracking candidate, no shear return): then the
-    cluster takes the elastic path.
+#: Relative margin of a certified slack (:func:`elastic_slack`): far above the round-off of
+#: the stress and of the slack's updates (a few ε = 2.2e-16 of their magnitudes, for up to
+#: :data:`SLACK_STEPS` steps), far below anything physical.
+SLACK_MARGIN = 1e-9
+#: Steps after which every slack is certified again (bounds the round-off of the updates).
+SLACK_STEPS = 1 << 20
 
-    The same decisions on the same bits as the return mapping, from σ₁ and σ₂ alone (one
-    square root, no principal direction): ``σ₁ < f_t_lo`` (``sp[c, P_FTLO]``, the lower bound
-    of the guarded tensile strength) and, with a cohesion, Mohr–Coulomb ``F_s ≤ 0``; with
-    tracking, a cluster past ``f_t_lo`` that may not crack (held below ``release`` × its
-    strength) writes no candidate and skips Mohr–Coulomb, so it is quiet too. A NaN stress
-    counts as quiet: the return mapping does nothing with it either.
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def stress_lipschitz(c: int, M9: np.ndarray, At: np.ndarray) -> float:
+    """``L`` [1/m²] with ``|Δσ₁| ≤ L Σ_e |Δf_e|`` and ``|ΔF_s| ≤ L Σ_e |Δf_e|`` for any change
+    of the contact forces of cluster c (σ = Mᵀ f/(A t), Eq. 2): with ``p = (σxx + σyy)/2``,
+    ``q = (σxx − σyy)/2``, ``σ₁ = p + √(q² + σxy²)`` changes by at most ``|Δp| + |Δq| + |Δσxy|``,
+    and so does ``F_s = √(q² + σxy²) + p sin φ − c cos φ``. Slightly enlarged for round-off."""
+    L = 0.0
+    for e in range(3):
+        m0 = M9[c, 3 * e]
+        m1 = M9[c, 3 * e + 1]
+        m2 = M9[c, 3 * e + 2]
+        v = 0.5 * abs(m0 + m1) + 0.5 * abs(m0 - m1) + abs(m2)
+        if v > L:
+            L = v
+    return L / At[c] * (1.0 + 1e-9)
+
+
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def elastic_slack(c: int, M9: np.ndarray, At: np.ndarray, sp: np.ndarray, f0: float,
+                  f1: float, f2: float, tracking: bool, trk: np.ndarray, release: float,
+                  lip: float) -> tuple[bool, float]:
+    """Whether :func:`_return_mapping` would leave the trial forces of an elastic cluster
+    unchanged and write nothing (no onset, no tracking candidate, no shear return), and by
+    how much the stress may change before that can change: ``(quiet, slack [Pa])``.
+
+    ``quiet``: the same decisions on the same bits as the return mapping, from σ₁ and σ₂
+    alone (one square root, no principal direction): ``σ₁ < f_t_lo`` (``sp[c, P_FTLO]``, the
+    lower bound of the guarded tensile strength) and, with a cohesion, Mohr–Coulomb
+    ``F_s ≤ 0``; with tracking, a cluster past ``f_t_lo`` that may not crack (held below
+    ``release`` × its strength) writes no candidate and skips Mohr–Coulomb, so it is quiet
+    too. A NaN stress counts as quiet: the return mapping does nothing with it either.
+
+    ``slack``: ``min(f_t_lo − σ₁, −F_s)`` less :data:`SLACK_MARGIN` × (the magnitudes of the
+    stress, the strengths and ``lip`` Σ|f|, which bound the round-off of two evaluations of
+    σ₁): while the forces move by less than ``slack / lip`` in Σ|Δf| (``lip``:
+    :func:`stress_lipschitz`) both criteria stay met in every evaluation, so the cluster is
+    quiet without looking. ≤ 0 (or NaN): no such guarantee, look again next step.
     """
     sxx, syy, sxy = _stress(M9, At, c, f0, f1, f2)
     s1, s2 = principal_values(sxx, syy, sxy)
     ftlo = sp[c, P_FTLO]
     if s1 >= ftlo:
         if not tracking:
-            return False
+            return False, -1.0
         t = trk[c]
-        return not (t == TR_FREE or t == TR_TIP or (t == TR_HELD and s1 >= release * ftlo))
+        return not (t == TR_FREE or t == TR_TIP or (t == TR_HELD and s1 >= release * ftlo)), -1.0
+    size = abs(sxx) + abs(syy) + abs(sxy) + ftlo + lip * (abs(f0) + abs(f1) + abs(f2))
+    slack = ftlo - s1
     coh = sp[c, P_C]
     if coh < 1e300:
-        if mohr_coulomb(s1, s2, coh, sp[c, P_SINPHI], sp[c, P_COSPHI]) > 0.0:
-            return False
-    return True
+        F = mohr_coulomb(s1, s2, coh, sp[c, P_SINPHI], sp[c, P_COSPHI])
+        if F > 0.0:
+            return False, -1.0
+        size += coh
+        if -F < slack:
+            slack = -F
+    return True, slack - SLACK_MARGIN * size
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -514,7 +551,7 @@ def _cluster_failure(c: int, pos: np.ndarray, X0: np.ndarray, vel: np.ndarray,
                      tdir: np.ndarray, tgrad: np.ndarray, trflag: np.ndarray, release: float,
                      f0: float, f1: float, f2: float, n0x: float, n0y: float, n1x: float,
                      n1y: float, n2x: float, n2y: float) -> None:
-    """Cluster c of :func:`failure_cluster_pass` past the elastic screen: its strength check
+    """Cluster c of :func:`failure_cluster_pass` past the elastic check: its strength check
     and return mapping (:func:`_return_mapping`), the discrete transition, the failed
     contacts, and its rows of ``f`` and ``fc``. ``f0..f2``: the trial forces ``f + K̄ du``
     [N]; ``n0x..n2y``: the unit branch directions of its contacts (force directions).
@@ -629,14 +666,19 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
                          ju0: np.ndarray, jsgn: np.ndarray, jslip: np.ndarray,
                          jstate: np.ndarray, tracking: bool, trk: np.ndarray,
                          cand: np.ndarray, tdir: np.ndarray, tgrad: np.ndarray,
-                         trflag: np.ndarray, release: float) -> None:
+                         trflag: np.ndarray, release: float, slack: np.ndarray,
+                         lip: np.ndarray) -> None:
     """The cluster pass of :func:`.forces.cluster_pass` with failure (see the module).
 
-    A cluster that cannot fail (NEVER), or an elastic one whose trial forces pass
-    :func:`elastic_quiet` (inside every criterion: the return mapping would change nothing),
-    takes the elastic path, the operations of :func:`.forces.cluster_pass`; the others
-    (softening, discrete, or elastic at its strength) go through :func:`_cluster_failure`.
-    Either way the results are those of the full law, bit for bit.
+    A cluster that cannot fail (NEVER), or an elastic one inside every criterion (the return
+    mapping would change nothing), takes the elastic path, the operations of
+    :func:`.forces.cluster_pass`; the others (softening, discrete, or elastic at its strength)
+    go through :func:`_cluster_failure`. An elastic cluster is looked at
+    (:func:`elastic_slack`: σ₁ and σ₂, the return mapping's own decisions on the same bits)
+    only when its certified slack ``slack[c]`` [Pa], less ``lip[c]`` Σ|Δf| for every step
+    since (:func:`stress_lipschitz`), is used up; until then it is inside for certain. Either
+    way the results are those of the full law, bit for bit, whatever the slack holds at the
+    start (−1: look at every cluster).
 
     Args:
         pos, X0, vel: (n, 2) current and reference positions [m], velocities [m/s].
@@ -657,6 +699,8 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
             (nc, 2) the jump kinematics' ∇N_i (0: flow n₁ ⊗ n₁), trflag (1,)
             raised when there is a candidate; release: a held cluster past ``release`` ×
             its strength may start a crack. Off: they are not read (may be empty).
+        slack: (nc,) certified slack [Pa] of the elastic clusters, updated (not state: a
+            run starts it at −1); lip: (nc,) :func:`stress_lipschitz` [1/m²].
     """
     nc = tri.shape[0]
     dirpos = pos if corotational else X0
@@ -672,9 +716,19 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
         f0 = f[c, 0] + d0
         f1 = f[c, 1] + d1
         f2 = f[c, 2] + d2
-        if state[c] == NEVER or (state[c] == ELASTIC
-                                 and elastic_quiet(c, M9, At, sp, f0, f1, f2, tracking, trk,
-                                                   release)):
+        st = state[c]
+        quiet = st == NEVER
+        if st == ELASTIC:
+            # The certified slack of the last look, less what the forces moved since.
+            sl = slack[c] - lip[c] * (abs(f0 - f[c, 0]) + abs(f1 - f[c, 1])
+                                      + abs(f2 - f[c, 2]))
+            if sl > 0.0:
+                quiet = True
+            else:
+                quiet, sl = elastic_slack(c, M9, At, sp, f0, f1, f2, tracking, trk, release,
+                                          lip[c])
+            slack[c] = sl
+        if quiet:
             # The elastic path, the operations of .forces.cluster_pass.
             f[c, 0] = f0
             f[c, 1] = f1
@@ -725,7 +779,15 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
     pre-existing joints); then the failure state of :func:`failure_cluster_pass`; ``tr`` the
     tracking arrays in the order of :func:`tracking_step` (read only when ``tracking``).
     """
+    nc = tri.shape[0]
+    # The elastic clusters' certified slack lives within this call (f changes only here).
+    slack = np.full(nc, -1.0)
+    lip = np.empty(nc)
+    for c in range(nc):
+        lip[c] = stress_lipschitz(c, M9, At)
     for s in range(nsteps):
+        if s % SLACK_STEPS == 0 and s > 0:
+            slack[:] = -1.0
         t_next = t0 + (s + 1) * dt
         lam, kin, t_eval = step_factors(t0 + s * dt, t_next, static, static_factor, load_ramp)
         particle_pass(pos, vel, X0, inv_mass, ptr, idx, fc, aux, fext, bc_mode, bc_value,
@@ -734,7 +796,8 @@ def run_steps_failure(nsteps: int, step0: int, t0: float, dt: float, pos: np.nda
                              not dirpos_is_ref, M9, At, S6, sp, state, mode, tflag, cn, cft,
                              cHe, che, kap, diss, fail_step, fail_time, disc_step, disc_time,
                              intact, jkn, jks, jfn0, jfn, jfs, ju0, jsgn, jslip, jstate,
-                             tracking, tr[0], tr[1], tr[18], tr[19], tr[15], tr[14][3])
+                             tracking, tr[0], tr[1], tr[18], tr[19], tr[15], tr[14][3],
+                             slack, lip)
         if tracking and tr[15][0] != 0:
             tracking_step(tr, sp, S6, state, mode, tflag, cn, cft, cHe, che, fail_step,
                           fail_time, step0 + s + 1, t_next, f, M9, At)
