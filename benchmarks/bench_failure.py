@@ -7,9 +7,11 @@ strength, the machine velocities, the workflow's viscous damping and history chu
 prints cluster-steps per second of
 
 * ``Simulation.run`` (the elastic step) and ``FractureSimulation.run`` (the failure step) while
-  every cluster is still elastic: the same chunk of steps from the same start state, the two
-  alternating, best of ``--repeats``;
-* the failure step while a crack grows: from the first softening cluster until the load has
+  every cluster is still elastic: the same chunk of steps from the same start state (the
+  hybrid start at ``--intact-margin`` = 0.8 of the first failure, so that no cluster reaches
+  its strength in it), the two alternating, best of ``--repeats``;
+* the failure step while a crack grows: from the workflow's hybrid start (0.99) on, from the
+  first softening cluster until the load has
   fallen past the peak to ``(1 − drop)`` × peak (``--drop``), in segments of ``--segment``
   steps; each segment is run ``--repeats`` times from its start state (a restart in memory:
   the same bits every time) alternating with as many elastic steps from the hybrid start, and
@@ -150,13 +152,21 @@ def measure(spec: dict, a) -> dict:
 
     frac = spec["frac"]
     nc = frac.n_clusters
-    hyb = hybrid_start(frac, spec["u"], spec["stress"], rate=spec["rate"], ramp=spec["ramp"])
     el = Simulation(spec["model"])
-    lam = hyb["load_factor"]
-    el.set_state(lam * spec["u"], lam * spec["stress"], velocity=spec["rate"] * spec["u"])
-    el.time = frac.time
+
+    def start(margin):
+        """Both at the hybrid start at ``margin`` × the first failure."""
+        hyb = hybrid_start(frac, spec["u"], spec["stress"], rate=spec["rate"],
+                           ramp=spec["ramp"], margin=margin)
+        lam = hyb["load_factor"]
+        el.set_state(lam * spec["u"], lam * spec["stress"], velocity=spec["rate"] * spec["u"])
+        el.time = frac.time
+
     chunk = spec["chunk"]
-    # Warm up (compilation, caches), then the intact phase from the same start states.
+    # The intact phase from a hybrid start at a.intact_margin (no cluster reaches its
+    # strength in the chunk); warm up (compilation, caches) first.
+    pristine = snapshot(frac)
+    start(a.intact_margin)
     s_el, s_fr = snapshot(el), snapshot(frac)
     timed_run(el, chunk, spec)
     timed_run(frac, chunk, spec)
@@ -171,8 +181,10 @@ def measure(spec: dict, a) -> dict:
     intact = {"steps": n_int, "elastic_cluster_steps_per_s": nc * n_int / te,
               "failure_cluster_steps_per_s": nc * n_int / tf, "failure_over_elastic": tf / te,
               "failed_at_end": soft + disc_}
-    # To the first softening cluster (not timed).
-    restore(frac, s_fr)
+    # From the workflow's hybrid start (0.99) to the first softening cluster (not timed).
+    restore(frac, pristine)
+    start(0.99)
+    s_el = snapshot(el)
     pre = 0
     while sum(counts(frac)) == 0 and pre < a.max_steps:
         frac.run(steps=chunk, damping=spec["damping"], record_every=chunk)
@@ -215,6 +227,8 @@ def main(argv=None) -> dict:
     p.add_argument("--repeats", type=int, default=None, help="best of (default 3, quick 2)")
     p.add_argument("--intact-steps", type=int, default=None,
                    help="steps of the intact chunk (default 2000, quick 1000)")
+    p.add_argument("--intact-margin", type=float, default=0.8,
+                   help="the intact phase starts at this fraction of the first failure")
     p.add_argument("--segment", type=int, default=2000, help="steps per cracking segment")
     p.add_argument("--drop", type=float, default=0.05,
                    help="the cracking phase ends at (1 - drop) x the peak after it")
