@@ -51,7 +51,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .forces import _stretch_increment, joint_pass, joint_pass_from
+from .forces import _stretch_increment, joint_pass, joint_pass_from, store_cluster_forces
 from .integrate import particle_pass, step_factors
 from .laws import elastic_cluster_increment, smooth_joint
 from .strength import (NPAR, P_BETA, P_C, P_COSPHI, P_FT, P_FTLO, P_GAMMAC, P_H,  # noqa: F401
@@ -729,21 +729,9 @@ def failure_cluster_pass(pos: np.ndarray, X0: np.ndarray, vel: np.ndarray, tri: 
                                           lip[c])
             slack[c] = sl
         if quiet:
-            # The elastic path, the operations of .forces.cluster_pass.
-            f[c, 0] = f0
-            f[c, 1] = f1
-            f[c, 2] = f2
-            if not (abs(f0) + abs(f1) + abs(f2) < 1e300):
-                if bad[c] < 0:
-                    bad[c] = step
-                flag[0] = 1
-            r = 3 * c
-            fc[r, 0] = f0 * n0x - f2 * n2x
-            fc[r, 1] = f0 * n0y - f2 * n2y
-            fc[r + 1, 0] = f1 * n1x - f0 * n0x
-            fc[r + 1, 1] = f1 * n1y - f0 * n0y
-            fc[r + 2, 0] = f2 * n2x - f1 * n1x
-            fc[r + 2, 1] = f2 * n2y - f1 * n1y
+            # The elastic path: the operations of .forces.cluster_pass.
+            store_cluster_forces(c, f0, f1, f2, n0x, n0y, n1x, n1y, n2x, n2y, f, fc, bad,
+                                 step, flag)
         else:
             _cluster_failure(c, pos, X0, vel, tri, K6, f, dt, fc, bad, step, t_now, flag, M9,
                              At, S6, sp, state, mode, tflag, cn, cft, cHe, che, kap, diss,

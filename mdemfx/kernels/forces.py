@@ -62,6 +62,31 @@ def _stretch_increment(pos: np.ndarray, vel: np.ndarray, a: int, b: int, dt: flo
     return nx, ny, (wd - h * ww) * inv * corr * dt
 
 
+@nb.njit(inline="always", cache=True, error_model="numpy")
+def store_cluster_forces(c: int, f0: float, f1: float, f2: float, n0x: float, n0y: float,
+                         n1x: float, n1y: float, n2x: float, n2y: float, f: np.ndarray,
+                         fc: np.ndarray, bad: np.ndarray, step: int, flag: np.ndarray) -> None:
+    """Store cluster ``c``'s contact forces ``f0..f2`` [N] in ``f`` and its three particles'
+    rows of ``fc`` (the contact e pushes ``+f_e n_e`` on its first particle, ``−f_e n_e`` on
+    its second, ``n_e`` its unit direction); mark a non-finite force in ``bad`` and ``flag``.
+    The end of the elastic cluster pass, shared by :func:`cluster_pass` and the failure pass's
+    elastic path (the same operations, so the same bits)."""
+    f[c, 0] = f0
+    f[c, 1] = f1
+    f[c, 2] = f2
+    if not (abs(f0) + abs(f1) + abs(f2) < 1e300):
+        if bad[c] < 0:
+            bad[c] = step
+        flag[0] = 1
+    r = 3 * c
+    fc[r, 0] = f0 * n0x - f2 * n2x
+    fc[r, 1] = f0 * n0y - f2 * n2y
+    fc[r + 1, 0] = f1 * n1x - f0 * n0x
+    fc[r + 1, 1] = f1 * n1y - f0 * n0y
+    fc[r + 2, 0] = f2 * n2x - f1 * n1x
+    fc[r + 2, 1] = f2 * n2y - f1 * n1y
+
+
 @nb.njit(parallel=True, cache=True, error_model="numpy")
 def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.ndarray,
                  f: np.ndarray, dt: float, fc: np.ndarray, bad: np.ndarray, step: int,
@@ -98,20 +123,8 @@ def cluster_pass(dirpos: np.ndarray, vel: np.ndarray, tri: np.ndarray, K6: np.nd
         f0 = f[c, 0] + d0
         f1 = f[c, 1] + d1
         f2 = f[c, 2] + d2
-        f[c, 0] = f0
-        f[c, 1] = f1
-        f[c, 2] = f2
-        if not (abs(f0) + abs(f1) + abs(f2) < 1e300):
-            if bad[c] < 0:
-                bad[c] = step
-            flag[0] = 1
-        r = 3 * c
-        fc[r, 0] = f0 * n0x - f2 * n2x
-        fc[r, 1] = f0 * n0y - f2 * n2y
-        fc[r + 1, 0] = f1 * n1x - f0 * n0x
-        fc[r + 1, 1] = f1 * n1y - f0 * n0y
-        fc[r + 2, 0] = f2 * n2x - f1 * n1x
-        fc[r + 2, 1] = f2 * n2y - f1 * n1y
+        store_cluster_forces(c, f0, f1, f2, n0x, n0y, n1x, n1y, n2x, n2y, f, fc, bad, step,
+                             flag)
 
 
 @nb.njit(inline="always", cache=True, error_model="numpy")
