@@ -238,8 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"YADE spheres / mdemfx particles = {ratio_n:.3f}")
     print(f"speed-up to the end of each test: wall {speed_wall:.1f} x, CPU {speed_cpu:.1f} x; "
           f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"speed-up to the end of each test (wall): {speed_wall:.1f} x; per particle-step "
-          f"{speed_pps:.1f} x; to each one's peak {summary['speedup_wall_to_peak'] or float('nan'):.1f} x; "
+    print(f"speed-up per particle-step {speed_pps:.1f} x; to each one's peak {summary['speedup_wall_to_peak'] or float('nan'):.1f} x; "
           f"to the same relative closure ({rel:.2f} x the peak's) "
           f"{summary['speedup_wall_to_same_relative_closure'] or float('nan'):.1f} x; to the "
           f"split (mdemfx: the load's minimum after its splitting peak; YADE: its drop to "

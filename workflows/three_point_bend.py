@@ -245,10 +245,10 @@ def traction_free_length(mesh, sim) -> float | None:
 def crack_region_size(mesh) -> float:
     """Cluster size above the notch tip [m]: the side of the equilateral triangle of the mean
     area of the clusters within 0.1 W of mid-span between the notch tip and mid-height."""
-    p = mesh.points[mesh.triangles]
-    c = p.mean(axis=1)
-    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    from mdemfx.clusters import geometry
+
+    area = geometry(mesh.points, mesh.triangles).area
+    c = mesh.points[mesh.triangles].mean(axis=1)
     sel = (np.abs(c[:, 0]) < 0.1 * W) & (c[:, 1] > A0) & (c[:, 1] < 0.5 * W)
     return float(np.sqrt(4.0 * area[sel].mean() / np.sqrt(3.0)))
 

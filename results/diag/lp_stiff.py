@@ -14,7 +14,6 @@ for h, hf in ((10e-3, 25e-3), (5e-3, 25e-3), (2.5e-3, 12.5e-3)):
     q = 1e6
     s2 = fem.solve(Model(mesh, lp.CONCRETE, lp.supports() + [Traction("load", (0.0, q))], thickness=ref.THICKNESS))
     F = q * lp.L_LOAD * ref.THICKNESS
-    nodes = mesh.nodes_of("load") if hasattr(mesh, "nodes_of") else None
     u = np.asarray(s2.displacement)
     x = mesh.points
     on = np.where((np.abs(x[:, 1] - 0.25) < 1e-9) & (np.abs(x[:, 0] - 0.47) <= 0.01 + 1e-9))[0]
